@@ -45,6 +45,10 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("agent", nargs="?", help="a bundled agent (avoid, chacha) or a .snepslog file")
     p.add_argument("--act", default=None,
                    help="the act to perform (default: the one named like the file)")
+    p.add_argument("--higher", default=None, metavar="'CMD ARGS...'",
+                   help="run this program as the higher brain, in any language (its "
+                        "environment says where its side of the bridge is: SNARPY_MQI, "
+                        "SNARPY_AGENT, SNARPY_Q1, SNARPY_Q2, SNARPY_PREFIX, SNARPY_SEED)")
     add_run_options(p, "runs/AGENT-WORLD", "every random choice")
     p.add_argument("--backend", default="mqi", choices=["mqi", "direct", "auto"],
                    help="how robotipc reaches the queues (mqi: the C helper)")
@@ -56,43 +60,56 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run)
 
 
+# Exit statuses of runs stopped by a signal, as a shell reports them (128 + signal).
+_STOPPED = {"interrupted": 130, "terminated": 143}
+
+
 def _run(args: argparse.Namespace) -> int:
     """``snarpy run``: the launcher does the run; this shows its progress and its end."""
     from snarpy import launcher
-    from snarpy.agents import find_agent
 
     if args.reasoner or args.brain:
         from snarpy import asking
 
         return asking.run_from_args(args)
-    if args.agent is None:
+    if args.agent is None and args.higher is None:
         raise SnarpyError("snarpy run needs an AGENT (avoid, chacha or a .snepslog file), "
-                          "or --brain BRAIN --reasoner FILE")
-    agent = find_agent(args.agent, args.act)
-    out = args.out or str(Path("runs") / f"{agent.name}-{Path(args.world).stem}")
+                          "--higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
+    brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher)
+    out = args.out or str(Path("runs") / f"{brain.name}-{Path(args.world).stem}")
     show = None
     if sys.stderr.isatty() and not args.json:
         def show(now: float, total: float, acts: int) -> None:
-            print(f"\r  {agent.name}: {now:7.1f} / {total:.0f} robot s, {acts} acts",
+            print(f"\r  {brain.name}: {now:7.1f} / {total:.0f} robot s, {acts} acts",
                   end="", file=sys.stderr, flush=True)
     summary = launcher.run_agent(
-        agent, world=args.world, robot=args.robot, duration=args.duration, seed=args.seed,
-        realtime=args.realtime or args.gui, gui=args.gui, out_dir=out, backend=args.backend,
-        progress=show,
+        brain.name, world=args.world, robot=args.robot, duration=args.duration,
+        seed=args.seed, realtime=args.realtime or args.gui, gui=args.gui, out_dir=out,
+        backend=args.backend, progress=show, higher=brain,
     )
     if show is not None:
         print(file=sys.stderr)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        acts = ", ".join(f"{n} {name}" for name, n in summary.get("primitive_acts", {}).items())
-        print(f"{agent.name} drove the {summary['robot']} {summary['distance_m']:.1f} m in "
-              f"'{summary['world']}' over {summary['sim_seconds']:.0f} robot s "
-              f"({summary['wall_seconds']:.1f} s wall), {summary['collisions']} collisions; "
-              f"ended: {summary['ended']}")
+        _print_run(summary, out)
+    if summary["ended"] == "terminated":
+        print("snarpy: stopped by SIGTERM; the run's outputs are written", file=sys.stderr)
+    return _STOPPED.get(summary["ended"], 0)
+
+
+def _print_run(summary: dict, out: str) -> None:
+    print(f"{summary['agent']} drove the {summary['robot']} {summary['distance_m']:.1f} m in "
+          f"'{summary['world']}' over {summary['sim_seconds']:.0f} robot s "
+          f"({summary['wall_seconds']:.1f} s wall), {summary['collisions']} collisions; "
+          f"ended: {summary['ended']}")
+    if "primitive_acts" in summary:
+        acts = ", ".join(f"{n} {name}" for name, n in summary["primitive_acts"].items())
         print(f"  primitive acts: {acts or 'none'}")
-        print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png")
-    return 130 if summary.get("ended") == "interrupted" else 0
+    else:  # a higher brain in another process: what it asked of the robot
+        asked = ", ".join(f"{n} {word}" for word, n in summary.get("directives", {}).items())
+        print(f"  directives: {asked or 'none'}")
+    print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png")
 
 
 def add_agents(sub: argparse._SubParsersAction) -> None:

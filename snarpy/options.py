@@ -1,13 +1,61 @@
 """The command-line options every run of a robot shares: ``snarpy run`` (the launcher),
-``snarpy brain`` and the lower-brain process (``python -m snarpy.sim``).
+``snarpy brain`` and the lower-brain process (``python -m snarpy.sim``), and the checks
+their values pass before any process starts.
 
-The CLI's side of the house, kept a leaf (argparse only) so that both the launcher and
-the simulation's entry can use it without importing each other.
+The CLI's side of the house, kept a leaf (argparse and the errors only) so that both the
+launcher and the simulation's entry can use it without importing each other.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import tempfile
+from pathlib import Path
+
+from snarpy.errors import SnarpyError
+
+MAX_DURATION_S = 1e9  # robot seconds: about 32 years, far past any run; inf is refused
+
+
+def check_duration(value: object) -> float:
+    """A run's length in robot seconds: a number > 0 and at most ``MAX_DURATION_S``."""
+    try:
+        seconds = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        seconds = math.nan
+    if not 0 < seconds <= MAX_DURATION_S:
+        raise SnarpyError(f"--duration must be a number of robot seconds above 0 and at most "
+                          f"{MAX_DURATION_S:g}, not {value!r}")
+    return seconds
+
+
+def check_seed(value: object) -> int:
+    """A seed: a whole number >= 0."""
+    try:
+        seed = int(str(value), 10)
+    except ValueError:
+        seed = -1
+    if seed < 0:
+        raise SnarpyError(f"--seed must be a whole number >= 0, not {value!r}")
+    return seed
+
+
+def check_out_dir(out: str | Path) -> Path:
+    """Make ``out`` (and its parents) if needed and make sure files can be written in it;
+    one clear error if it is a file, lies under a file, or cannot be written."""
+    path = Path(out)
+    for place in (path, *path.parents):
+        if place.exists() and not place.is_dir():
+            what = "is a file" if place == path else f"lies under {place}, which is a file"
+            raise SnarpyError(f"--out {out} {what}, not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".snarpy-check-"):
+            pass
+    except OSError as error:
+        raise SnarpyError(f"--out {out}: cannot write there ({error.strerror})") from None
+    return path
 
 
 def add_run_options(parser: argparse.ArgumentParser, default_out: str, seeds: str) -> None:
@@ -17,9 +65,12 @@ def add_run_options(parser: argparse.ArgumentParser, default_out: str, seeds: st
     """
     parser.add_argument("--world", default="walls", help="a bundled world or a path (walls)")
     parser.add_argument("--robot", default="pioneer", help="the robot: pioneer or aibo (pioneer)")
+    # the values are checked where the run is set up (check_duration, check_seed), so a
+    # bad one is the usual one-line error, from the CLI and from Python alike
     parser.add_argument("--duration", type=float, default=60.0,
                         help="robot seconds to run, simulated unless --realtime (60)")
-    parser.add_argument("--seed", type=int, default=0, help=f"seed for {seeds} (0)")
+    parser.add_argument("--seed", type=int, default=0,
+                        help=f"seed for {seeds}, a whole number >= 0 (0)")
     parser.add_argument("--realtime", action="store_true",
                         help="robot time follows the wall clock (default: lockstep)")
     parser.add_argument("--gui", action="store_true",

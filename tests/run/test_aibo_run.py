@@ -9,7 +9,7 @@ import json
 import math
 
 import pytest
-from run.test_run import clean_after, snarpy  # noqa: F401  (clean_after: the leak check)
+from run.conftest import snarpy
 
 from snarpy.sim.robots.aibo import LENGTH
 

@@ -14,7 +14,8 @@ import pytest
 from support import queue_exists
 
 from snarpy import robotipc
-from snarpy.launcher import LowerBrain, _handshake
+from snarpy.launcher import LowerBrain
+from snarpy.launcher.higher import _handshake
 from snarpy.pml import directives, pmlb
 
 

@@ -11,55 +11,10 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
 import pytest
+from run.conftest import ROOT_ENV, processes, snarpy
 from support import wait_until
-
-# This session's runs use queues of their own, so the leak check sees only what this
-# suite started, even with another suite (or a user's run) going on beside it.
-PREFIX = f"snarpyrun{os.getpid()}"
-ROOT_ENV = {**os.environ, "PYTHONUNBUFFERED": "1", "SNARPY_PREFIX": PREFIX}
-
-
-def snarpy(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "snarpy", *args], capture_output=True,
-                          text=True, timeout=timeout, env=ROOT_ENV)
-
-
-def processes() -> dict[int, str]:
-    found = {}
-    for pid in os.listdir("/proc"):
-        if pid.isdigit() and int(pid) != os.getpid():
-            try:
-                found[int(pid)] = (
-                    open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode()
-                )
-            except OSError:
-                continue
-    return found
-
-
-def leftovers(marker: str) -> list[str]:
-    """The brains whose command line mentions ``marker`` (a run's out dir), and mqI
-    helpers on the queue prefix the tests' runs use."""
-    return [cmd for cmd in processes().values()
-            if marker in cmd or ("/bin/mqi " in cmd and f" -p {PREFIX} " in cmd)]
-
-
-def snarpy_queues() -> set[str]:
-    if not os.path.ismount("/dev/mqueue"):
-        return set()
-    return {n for n in os.listdir("/dev/mqueue") if n.startswith(f"{PREFIX}.")}
-
-
-@pytest.fixture
-def clean_after(tmp_path):
-    """Fail the test if a run leaves a process or a /snarpy.N queue behind."""
-    before = snarpy_queues()
-    yield tmp_path
-    assert wait_until(lambda: not leftovers(str(tmp_path)), timeout=10), leftovers(str(tmp_path))
-    assert snarpy_queues() <= before, f"queues left: {snarpy_queues() - before}"
 
 
 def test_the_avoid_agent_drives_the_pioneer_round_the_walls_without_touching_them(clean_after):
@@ -135,46 +90,6 @@ def test_an_unknown_agent_lists_the_bundled_ones():
     result = snarpy("run", "dance")
     assert result.returncode == 2
     assert "avoid" in result.stderr and "chacha" in result.stderr
-
-
-def helpers_of(launcher: int) -> list[str]:
-    """The two mqI helpers of the run whose launcher has this pid: its own, and the one
-    of its child, the lower brain (queue numbers are random, so go by parentage)."""
-    def parent(pid: int) -> int:
-        try:
-            return int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[1])
-        except (OSError, IndexError, ValueError):
-            return 0
-
-    return [cmd for pid, cmd in processes().items()
-            if "/bin/mqi " in cmd and launcher in (parent(pid), parent(parent(pid)))]
-
-
-@pytest.fixture
-def start_run(clean_after):
-    """Start an endless avoid run; wait until both brains and both helpers are up."""
-    started: list[subprocess.Popen] = []
-
-    def start(out) -> subprocess.Popen:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "snarpy", "run", "avoid", "--duration", "100000", "--out",
-             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ROOT_ENV,
-            # as at a terminal, even if this test runs with SIGINT ignored (a background job)
-            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-        )
-        started.append(proc)
-        assert wait_until(lambda: len(helpers_of(proc.pid)) == 2, timeout=60)
-        time.sleep(1.0)  # the helpers have met, and the agent is acting by now
-        return proc
-
-    yield start
-    for proc in started:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        for pid, cmd in processes().items():
-            if "snarpy.sim PMLc" in cmd and str(clean_after) in cmd:
-                os.kill(pid, signal.SIGKILL)
 
 
 def test_ctrl_c_ends_both_brains_cleanly_and_keeps_the_outputs(clean_after, start_run):

@@ -1,0 +1,197 @@
+"""``snarpy run``: the two-process agent, as in the paper's Figure 2.
+
+The launcher starts process B, the lower brain (``python -m snarpy.sim PMLc``: PMLb's
+Python side, PMLc and the SAL, with its own mqI helper), then the higher brain, which is
+one of two kinds behind one small interface (``HigherBrain``):
+
+- ``KLBrain``: the KL, the agent's PMLa acts and PMLb, in this process, with their own
+  mqI helper (a ``.snepslog`` agent);
+- ``ChildBrain``: any program, in any language, as a child process that finds its side of
+  the bridge in its environment (``SNARPY_MQI``, ``SNARPY_AGENT``, ``SNARPY_Q1``,
+  ``SNARPY_Q2``, ``SNARPY_PREFIX``, ``SNARPY_SEED``: see ``snarpy.launcher.higher``).
+
+A run is three steps: ``start`` (everything checked first, then the lower brain, then the
+higher brain), ``perform`` (the higher brain does its work until it is done, the lower
+brain reaches ``--duration``, Ctrl-C or SIGTERM, or something fails) and ``finish`` (the
+lower brain writes its outputs; the summary gets the higher brain's part). However a run
+ends, both processes, both helpers and both queues are gone afterwards, the out dir holds
+the outputs of this run only (the previous run's are removed when this one starts), and
+summary.json says how it ended and what was done until then.
+
+Simulated time (lockstep, the default) advances only while the higher brain sleeps in
+PMLb (``basic_move_step``'s 0.25 s), so ``--duration`` counts PMLb's sleeps and a seeded
+run repeats exactly. With ``--realtime`` it counts wall-clock seconds.
+
+The package: ``runs`` (``Run``: a run's arguments, checked), ``lower`` (process B),
+``higher`` (``HigherBrain``, ``KLBrain``, ``ChildBrain``), ``signals`` (Ctrl-C, SIGTERM),
+and here the three steps (``start``, ``perform``, ``finish``), ``run`` and ``run_agent``.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import signal
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from snarpy import robotipc
+from snarpy.errors import SnarpyError
+from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
+from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain
+from snarpy.launcher.runs import OUTPUTS, Run, _queue_ids
+from snarpy.launcher.signals import Interrupted, Signals
+
+if TYPE_CHECKING:
+    from snarpy.agents import Agent
+
+__all__ = [
+    "END_TIMEOUT_S", "OUTPUTS", "START_TIMEOUT_S", "ChildBrain", "HigherBrain", "Interrupted",
+    "KLBrain", "LowerBrain", "Progress", "Run", "Signals", "_queue_ids", "finish",
+    "higher_brain", "perform", "run", "run_agent", "start",
+]
+
+@dataclass
+class Outcome:
+    """How a run's performance ended: ``ended`` (None: as the lower brain's summary
+    says) and, for a failed run, the one line that says why."""
+
+    ended: str | None
+    error: str | None = None
+
+
+def run(brain: HigherBrain, run: Run, progress: Progress | None = None) -> dict[str, Any]:
+    """Run ``brain`` with a lower brain as ``run`` says; return the summary (also in the
+    out dir). A failed run still writes its summary, then raises ``SnarpyError``."""
+    brain.prepare(run)  # a bad agent costs no process
+    with Signals() as signals:
+        lower = None
+        try:
+            wall_start = time.monotonic()
+            lower = start(brain, run, signals)
+            outcome = perform(brain, run, lower, signals, progress)
+            signals.quiet = True  # a second Ctrl-C must not cut the outputs short
+            summary = finish(brain, run, lower, outcome, wall_start)
+        finally:
+            signals.quiet = True
+            brain.close()
+            if lower is not None:
+                lower.stop(timeout=5)
+                lower.close()
+            robotipc.unlink_queues(robotipc.queue_name(run.q1, run.prefix),
+                                   robotipc.queue_name(run.q2, run.prefix))
+    if outcome.error is not None:
+        raise SnarpyError(outcome.error)
+    return summary
+
+
+def start(brain: HigherBrain, run: Run, signals: Signals) -> LowerBrain:
+    """Start the lower brain, then the higher brain; return the lower brain."""
+    signals.check()
+    run.clear_outputs()
+    lower = LowerBrain(run.lower_args(brain.lower_duration(run)))
+    try:
+        brain.start(run, lower, signals.check)
+        signals.check()
+    except BaseException:
+        lower.stop(timeout=5)
+        lower.close()
+        raise
+    return lower
+
+
+def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
+            progress: Progress | None) -> Outcome:
+    """Let the higher brain do its work; how it ended, and why if it failed."""
+    try:
+        return Outcome(brain.perform(run, lower, signals.check, progress))
+    except KeyboardInterrupt as stop:  # Interrupted, or a plain one from somewhere else
+        lower.stop(signal.SIGINT)
+        return Outcome(stop.ended if isinstance(stop, Interrupted) else "interrupted")
+    except robotipc.PeerGone as error:
+        # The lower brain ends cleanly (status 0) when it sees our side go: then it was
+        # this side of the bridge (the launcher's own helper) that failed, not B.
+        if lower.ended_by_itself(timeout=5):
+            return Outcome("failed", f"the higher brain's side of the bridge failed: {error}")
+        lower.stop(timeout=5)
+        return Outcome("failed", f"the lower brain died: {lower.complaint()}")
+    except robotipc.RobotIPCError as error:
+        lower.stop(signal.SIGINT)
+        return Outcome("failed", f"the bridge to the lower brain failed: {error}")
+    except SnarpyError as error:
+        lower.stop(signal.SIGINT)
+        return Outcome("failed", str(error))
+
+
+def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
+           wall_start: float) -> dict[str, Any]:
+    """Let the lower brain write its outputs; add the higher brain's part to the summary."""
+    if not lower.ended_by_itself(END_TIMEOUT_S):
+        lower.stop()
+    summary_file = run.out / "summary.json"
+    if summary_file.is_file():
+        summary = json.loads(summary_file.read_text(encoding="utf-8"))
+    elif outcome.error is None:
+        raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
+    else:
+        summary = {"robot": run.robot, "world": run.world, "seed": run.seed}
+    summary.update({
+        "agent": run.name,
+        "ended": outcome.ended or summary.get("ended"),
+        "wall_seconds": round(time.monotonic() - wall_start, 3),
+        "backend": run.backend,
+        **brain.report(),
+    })
+    if outcome.error is not None:
+        summary["error"] = outcome.error
+    summary_file.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    return summary
+
+
+def higher_brain(agent: str | Path | None, act: str | None = None,
+                 higher: str | None = None) -> HigherBrain:
+    """The higher brain a user named: ``higher``, a command line (``'sbcl --script
+    brain.lisp'``), as a ``ChildBrain``; else ``agent``, a bundled agent or a ``.snepslog``
+    file performing ``act``, as a ``KLBrain``. (Brains in other languages given by their
+    file map onto a ``ChildBrain`` here.)"""
+    from snarpy.agents import find_agent
+
+    if higher is not None:
+        command = shlex.split(higher)
+        return ChildBrain(command, name=Path(str(agent)).stem if agent else None)
+    return KLBrain(find_agent(agent, act))
+
+
+def run_agent(
+    agent: str | Agent,
+    world: str = "walls",
+    robot: str = "pioneer",
+    duration: float = 60.0,
+    seed: int = 0,
+    realtime: bool = False,
+    gui: bool = False,
+    out_dir: str | Path | None = None,
+    backend: str = "mqi",
+    queues: tuple[int, int] | None = None,
+    prefix: str = robotipc.DEFAULT_PREFIX,
+    progress: Progress | None = None,
+    higher: HigherBrain | None = None,
+) -> dict[str, Any]:
+    """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
+
+    ``agent``: a bundled agent's name, a ``.snepslog`` file or an ``Agent``, performed by
+    the KL in this process; or, given ``higher`` (a ``HigherBrain``, e.g. a
+    ``ChildBrain`` for a program in another language), that higher brain, and ``agent``
+    only names the run. ``duration`` is in robot seconds (simulated, unless
+    ``realtime``). ``progress(time, duration, acts)`` is called about twice a wall-clock
+    second.
+    """
+    from snarpy.agents import find_agent
+
+    if higher is None:
+        higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent))
+    checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
+                          backend, queues, prefix)
+    return run(higher, checked, progress)

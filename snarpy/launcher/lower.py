@@ -1,0 +1,86 @@
+"""Process B, the lower brain (``python -m snarpy.sim PMLc``), as the launcher starts and
+stops it; and what every child of the launcher does before it runs."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+from collections.abc import Callable
+
+START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
+END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def child_preexec(launcher: int) -> Callable[[], None]:
+    """What a child of the launcher (process B, a foreign higher brain) does before it runs,
+    in the forked child."""
+
+    def prepare() -> None:
+        # SIGINT means KeyboardInterrupt even when the launcher itself was started with
+        # SIGINT ignored (as background jobs are): it is how the launcher asks B to stop
+        # and still write its outputs.
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        # If the launcher dies before B's bridge has met its own (so B cannot learn of it
+        # from the bridge), the kernel sends B a SIGTERM, which B ends on cleanly.
+        try:
+            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+        if os.getppid() != launcher:  # it died already, before prctl took
+            os._exit(1)
+
+    return prepare
+
+
+class LowerBrain:
+    """Process B: the PMLc brain in the simulator, started and stopped by the launcher."""
+
+    def __init__(self, args: list[str], brain: str = "PMLc") -> None:
+        self.stderr = tempfile.TemporaryFile()
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "snarpy.sim", brain, *args],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self.stderr,
+            process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written
+            preexec_fn=child_preexec(os.getpid()),
+        )
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def complaint(self) -> str:
+        """Why it stopped, in its own words (its last stderr line)."""
+        self.stderr.seek(0)
+        lines = self.stderr.read().decode(errors="replace").strip().splitlines()
+        status = self.proc.poll()
+        said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
+        return f"{said} (exit status {status})"
+
+    def ended_by_itself(self, timeout: float) -> bool:
+        """Wait up to ``timeout`` s for it to exit; True if it did, with status 0."""
+        try:
+            return self.proc.wait(timeout=timeout) == 0
+        except subprocess.TimeoutExpired:
+            return False
+
+    def stop(self, sig: int = signal.SIGTERM, timeout: float = END_TIMEOUT_S) -> None:
+        """Ask it to stop (SIGINT lets it write its outputs), then make sure it has."""
+        if self.alive():
+            self.proc.send_signal(sig)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+
+    def close(self) -> None:
+        if self.alive():
+            self.proc.kill()
+            self.proc.wait()
+        self.stderr.close()

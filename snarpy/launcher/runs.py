@@ -1,0 +1,66 @@
+"""What one run is: its arguments, checked before any process starts, and where it goes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from snarpy import robotipc
+from snarpy.options import check_duration, check_out_dir, check_seed
+
+OUTPUTS = ("summary.json", "trajectory.csv", "trajectory.png")  # what a run leaves in --out
+
+
+@dataclass(frozen=True)
+class Run:
+    """What one run is: checked before anything starts (``Run.checked``)."""
+
+    name: str  # the higher brain's name, for the summary and the out dir
+    world: str
+    robot: str
+    duration: float  # robot seconds
+    seed: int
+    realtime: bool
+    gui: bool
+    out: Path
+    backend: str
+    prefix: str
+    q1: int
+    q2: int
+
+    @classmethod
+    def checked(cls, name: str, world: str | Path = "walls", robot: str = "pioneer",
+                duration: float = 60.0, seed: int = 0, realtime: bool = False,
+                gui: bool = False, out_dir: str | Path | None = None, backend: str = "mqi",
+                queues: tuple[int, int] | None = None,
+                prefix: str = robotipc.DEFAULT_PREFIX) -> Run:
+        """A run whose arguments passed every check that needs no process."""
+        duration, seed = check_duration(duration), check_seed(seed)
+        out = check_out_dir(out_dir or Path("runs") / f"{name}-{Path(world).stem}")
+        q1, q2 = queues or _queue_ids()
+        return cls(name, str(world), robot, duration, seed, realtime or gui, gui, out,
+                   backend, prefix, q1, q2)
+
+    def lower_args(self, duration: float) -> list[str]:
+        """The lower brain's command line, for a run it ends at ``duration`` by itself."""
+        args = ["--world", self.world, "--robot", self.robot, "--seed", str(self.seed),
+                "--out", str(self.out), "--duration", str(duration),
+                "--set", f"q1={self.q1}", "--set", f"q2={self.q2}",
+                "--set", f"backend={self.backend}", "--set", f"prefix={self.prefix}",
+                "--set", f"agent={self.name}"]
+        return args + ["--realtime"] * self.realtime + ["--gui"] * self.gui
+
+    def clear_outputs(self) -> None:
+        """Remove a previous run's outputs, so what is left in the out dir is this run's."""
+        for name in OUTPUTS:
+            (self.out / name).unlink(missing_ok=True)
+
+
+def _queue_ids() -> tuple[int, int]:
+    """Queue identifiers of this run's own: random and unused, so nobody can make them first."""
+    return robotipc.fresh_queue_ids()
+
+
+def _queue_ids() -> tuple[int, int]:
+    """Queue identifiers of this run's own: random and unused, so nobody can make them first."""
+    return robotipc.fresh_queue_ids()

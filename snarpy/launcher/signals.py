@@ -1,0 +1,45 @@
+"""Ctrl-C and SIGTERM while a run is on: each ends the run cleanly, and none is lost."""
+
+from __future__ import annotations
+
+import signal
+from typing import Any
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) or SIGTERM reached the launcher; ``ended`` says which."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.ended = "terminated" if signum == signal.SIGTERM else "interrupted"
+
+
+class Signals:
+    """While a run is on, SIGINT and SIGTERM raise ``Interrupted``, and are remembered:
+    if the raise is lost (it can be, inside a finalizer), ``check()`` raises it again at
+    the next step, so a Ctrl-C is never lost. A context manager; restores the handlers."""
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self.quiet = False  # while finishing: remember, do not raise
+        self._saved: dict[int, Any] = {}
+
+    def _handle(self, signum: int, frame: object) -> None:
+        first = self.received is None
+        self.received = self.received or signum
+        if first and not self.quiet:
+            raise Interrupted(signum)
+
+    def check(self) -> None:
+        """Raise ``Interrupted`` if a signal came (and its raise may have been lost)."""
+        if self.received is not None and not self.quiet:
+            raise Interrupted(self.received)
+
+    def __enter__(self) -> Signals:
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            self._saved[signum] = signal.signal(signum, self._handle)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for signum, handler in self._saved.items():
+            signal.signal(signum, handler)

@@ -1,0 +1,96 @@
+"""`snarpy run --higher 'CMD ARGS...'`: a higher brain in another process, in any language.
+
+The higher brain here is tests/run/foreign_brain.py, a program that knows nothing of
+snarpy: it starts the mqI helper named in its environment and speaks the directive
+protocol itself. The runs are real: the launcher, the lower brain (PMLc and the Pioneer),
+the foreign brain, both mqI helpers and both queues.
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from run.conftest import ROOT_ENV, processes, snarpy
+from support import wait_until
+
+BRAIN = Path(__file__).with_name("foreign_brain.py")
+
+
+def higher(mode: str) -> str:
+    return shlex.join([sys.executable, str(BRAIN), mode])
+
+
+def test_a_foreign_brain_that_exits_ends_the_run_done(clean_after):
+    out = clean_after / "done"
+    result = snarpy("run", "--higher", higher("8"), "--duration", "60", "--out", str(out),
+                    "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary == json.loads((out / "summary.json").read_text())
+    assert summary["ended"] == "done" and summary["agent"] == "foreign_brain"
+    assert summary["sim_seconds"] == pytest.approx(2.0, abs=0.06)  # 8 sleeps of 0.25 s
+    assert summary["directives"] == {"DISTANCEQ": 8, "MOVE": 8, "SLEEP": 8}
+    assert "acts" not in summary and summary["higher_exit_status"] == 0
+    assert summary["higher"].endswith("foreign_brain.py 8")
+    assert summary["distance_m"] > 0.3  # it drove at 0.4 of full speed for two seconds
+    assert (out / "trajectory.csv").read_text().count("\n") > 10
+    assert (out / "trajectory.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_the_lower_brain_ends_a_foreign_brains_run_at_its_duration(clean_after):
+    result = snarpy("run", "--higher", higher("ever"), "--duration", "5",
+                    "--out", str(clean_after / "d"), "--json")
+    assert result.returncode == 0, result.stderr
+    summary = json.loads(result.stdout)
+    assert summary["ended"] == "duration" and summary["higher_exit_status"] == 0
+    assert summary["sim_seconds"] == pytest.approx(5.0, abs=0.06)
+    assert summary["directives"]["SLEEP"] >= 19
+
+
+def test_a_failing_foreign_brain_is_one_line_and_the_summary_says_so(clean_after):
+    out = clean_after / "failed"
+    result = snarpy("run", "--higher", higher("fail"), "--out", str(out))
+    assert result.returncode == 2
+    lines = [line for line in result.stderr.splitlines() if not line.startswith("foreign")]
+    assert len(lines) == 1, result.stderr
+    assert "the higher brain (foreign_brain) failed: foreign brain: giving up" in lines[0]
+    assert "exit status 3" in lines[0]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ended"] == "failed" and summary["directives"]["SLEEP"] == 1
+
+
+def test_a_missing_program_is_one_line_and_starts_nothing(clean_after):
+    result = snarpy("run", "--higher", "no-such-brain --fast", "--out", str(clean_after / "o"))
+    assert result.returncode == 2
+    assert result.stderr.strip().splitlines() == [
+        "snarpy: error: cannot run the higher brain: 'no-such-brain' is not an executable "
+        "program here"]
+    assert not (clean_after / "o" / "summary.json").exists()
+
+
+def test_ctrl_c_ends_a_foreign_brains_run_and_keeps_the_outputs(clean_after):
+    out = clean_after / "stopped"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--higher", higher("ever"), "--duration",
+         "100000", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env=ROOT_ENV,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert wait_until(lambda: any(str(BRAIN) in c for c in processes().values()), 60)
+        time.sleep(2.0)  # both brains are up and driving
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ended"] == "interrupted" and summary["sim_seconds"] > 0
+    # clean_after: the foreign brain, its helper, the lower brain and the queues are gone
