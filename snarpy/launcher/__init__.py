@@ -113,7 +113,7 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
     except robotipc.PeerGone as error:
         # The lower brain ends cleanly (status 0) when it sees our side go: then it was
         # this side of the bridge (the launcher's own helper) that failed, not B.
-        if lower.ended_by_itself(timeout=5):
+        if lower.ended_by_itself(timeout=END_TIMEOUT_S):  # it writes its outputs first
             return Outcome("failed", f"the higher brain's side of the bridge failed: {error}")
         lower.stop(timeout=5)
         return Outcome("failed", f"the lower brain died: {lower.complaint()}")

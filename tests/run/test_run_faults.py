@@ -113,9 +113,9 @@ def test_the_launchers_own_helper_dying_is_blamed_on_it_not_on_the_lower_brain(
     assert len(ours) == 1
     os.kill(ours[0], signal.SIGKILL)
     _, stderr = proc.communicate(timeout=60)
-    assert proc.returncode == 2
+    assert proc.returncode == 2, stderr
     assert len(stderr.strip().splitlines()) == 1, stderr
-    assert "the higher brain's side of the bridge failed" in stderr
+    assert "the higher brain's side of the bridge failed" in stderr, stderr
     assert "lower brain died" not in stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ended"] == "failed" and summary["primitive_acts"]["decidedirection"] > 0
