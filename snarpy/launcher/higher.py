@@ -264,6 +264,8 @@ class ChildBrain(HigherBrain):
         # The lower brain sees its peer go and ends ("peer gone"); if the two never met it
         # would wait, so it is asked to stop. It may also have ended the run just before.
         if not lower.ended_by_itself(timeout=5):
+            if not lower.alive():  # it died, and that is why the program exited
+                raise SnarpyError(f"the lower brain died: {lower.complaint()}")
             lower.stop(signal.SIGINT)
         return "done" if _lower_ended(run) in ("peer gone", "interrupted") else None
 

@@ -9,6 +9,7 @@ the foreign brain, both mqI helpers and both queues.
 from __future__ import annotations
 
 import json
+import os
 import shlex
 import signal
 import subprocess
@@ -93,4 +94,39 @@ def test_ctrl_c_ends_a_foreign_brains_run_and_keeps_the_outputs(clean_after):
     assert proc.returncode == 130, stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ended"] == "interrupted" and summary["sim_seconds"] > 0
-    # clean_after: the foreign brain, its helper, the lower brain and the queues are gone
+    assert wait_until(lambda: not any(str(BRAIN) in c for c in processes().values()), 10)
+    # clean_after: its helper, the lower brain and the queues are gone too
+
+
+def start_foreign(out) -> subprocess.Popen:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--higher", higher("ever"), "--duration",
+         "100000", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env=ROOT_ENV)
+    assert wait_until(lambda: any(str(BRAIN) in c for c in processes().values()), 60)
+    time.sleep(2.0)
+    return proc
+
+
+@pytest.mark.parametrize("victim", ["higher", "lower"])
+def test_either_brain_dying_ends_a_foreign_run_in_one_line(clean_after, victim):
+    out = clean_after / victim
+    proc = start_foreign(out)
+    try:
+        if victim == "higher":  # the program itself, not the launcher that names it
+            pids = [pid for pid, cmd in processes().items() if cmd.split()[1:2] == [str(BRAIN)]]
+        else:
+            pids = [pid for pid, cmd in processes().items()
+                    if "snarpy.sim PMLc" in cmd and str(out) in cmd]
+        assert len(pids) == 1
+        os.kill(pids[0], signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 2
+    assert len(stderr.strip().splitlines()) == 1, stderr
+    blamed = "the higher brain (foreign_brain) failed" if victim == "higher" else \
+        "the lower brain died"
+    assert blamed in stderr
+    assert wait_until(lambda: not any(str(BRAIN) in c for c in processes().values()), 10)
