@@ -257,7 +257,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         print(f"snarpy: error: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:  # Ctrl-C, or the launcher's SIGTERM, before a run began
+        if getattr(stop, "ended", None) == "terminated":
+            print("snarpy: stopped by SIGTERM", file=sys.stderr)
+            return 143
         print("snarpy: interrupted", file=sys.stderr)
         return 130
 

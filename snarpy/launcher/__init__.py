@@ -65,10 +65,10 @@ class Outcome:
 def run(brain: HigherBrain, run: Run, progress: Progress | None = None) -> dict[str, Any]:
     """Run ``brain`` with a lower brain as ``run`` says; return the summary (also in the
     out dir). A failed run still writes its summary, then raises ``SnarpyError``."""
-    brain.prepare(run)  # a bad agent costs no process
     with Signals() as signals:
         lower = None
         try:
+            brain.prepare(run)  # a bad agent costs no process
             wall_start = time.monotonic()
             lower = start(brain, run, signals)
             outcome = perform(brain, run, lower, signals, progress)

@@ -167,8 +167,10 @@ def test_an_act_that_calls_sys_exit_is_a_message_and_a_summary(clean_after):
     assert summary["sim_seconds"] == pytest.approx(0.5, abs=0.06)
 
 
-@pytest.mark.parametrize("delay", [0.0, 0.1, 0.3])
-def test_ctrl_c_during_start_up_is_one_line_and_leaves_nothing(clean_after, delay):
+@pytest.mark.parametrize(("sig", "delay"), [
+    (signal.SIGINT, 0.0), (signal.SIGINT, 0.1), (signal.SIGINT, 0.3), (signal.SIGTERM, 0.0),
+])
+def test_a_stop_during_start_up_is_one_line_and_leaves_nothing(clean_after, sig, delay):
     out = clean_after / f"early{delay}"
     proc = subprocess.Popen(
         [sys.executable, "-m", "snarpy", "run", "avoid", "--duration", "100000",
@@ -178,14 +180,18 @@ def test_ctrl_c_during_start_up_is_one_line_and_leaves_nothing(clean_after, dela
         assert wait_until(lambda: any("snarpy.sim PMLc" in c and str(out) in c
                                       for c in processes().values()), timeout=60)
         time.sleep(delay)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 130, stderr  # never lost: the run does not go on
+    terminated = sig == signal.SIGTERM
+    assert proc.returncode == (143 if terminated else 130), stderr  # never lost
     assert "Traceback" not in stderr
-    if stderr.strip():  # stopped while starting: the one line says so
+    if terminated:
+        assert len(stderr.strip().splitlines()) == 1, stderr
+        assert stderr.startswith("snarpy: stopped by SIGTERM")
+    elif stderr.strip():  # stopped while starting: the one line says so
         assert stderr.strip().splitlines() == ["snarpy: interrupted"]
     else:  # it had just started performing: an ordinary interrupted run
         assert "ended: interrupted" in stdout
