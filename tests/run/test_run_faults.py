@@ -14,7 +14,7 @@ import tempfile
 import time
 
 import pytest
-from run.conftest import ROOT_ENV, helpers_of, processes, snarpy
+from run.conftest import ROOT_ENV, parent_of, processes, snarpy
 from support import wait_until
 
 
@@ -109,7 +109,7 @@ def test_the_launchers_own_helper_dying_is_blamed_on_it_not_on_the_lower_brain(
     out = clean_after / "helper"
     proc = start_run(out)
     ours = [pid for pid, cmd in processes().items()
-            if cmd in helpers_of(proc.pid) and " 0 " in cmd.split("/bin/mqi ")[1]]
+            if "/bin/mqi " in cmd and parent_of(pid) == proc.pid]
     assert len(ours) == 1
     os.kill(ours[0], signal.SIGKILL)
     _, stderr = proc.communicate(timeout=60)
