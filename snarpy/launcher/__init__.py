@@ -24,7 +24,7 @@ run repeats exactly. With ``--realtime`` it counts wall-clock seconds.
 
 The package: ``runs`` (``Run``: a run's arguments, checked), ``lower`` (process B),
 ``higher`` (``HigherBrain``, ``KLBrain``, ``ChildBrain``), ``signals`` (Ctrl-C, SIGTERM),
-and here the three steps (``start``, ``perform``, ``finish``), ``run`` and ``run_agent``.
+and here the three steps (``start``, ``perform``, ``finish``), ``launch`` and ``run_agent``.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ if TYPE_CHECKING:
 __all__ = [
     "END_TIMEOUT_S", "OUTPUTS", "START_TIMEOUT_S", "ChildBrain", "HigherBrain", "Interrupted",
     "KLBrain", "LowerBrain", "Progress", "Run", "Signals", "_queue_ids", "finish",
-    "higher_brain", "perform", "run", "run_agent", "start",
+    "higher_brain", "launch", "perform", "run_agent", "start",
 ]
 
 @dataclass
@@ -62,7 +62,7 @@ class Outcome:
     error: str | None = None
 
 
-def run(brain: HigherBrain, run: Run, progress: Progress | None = None) -> dict[str, Any]:
+def launch(brain: HigherBrain, run: Run, progress: Progress | None = None) -> dict[str, Any]:
     """Run ``brain`` with a lower brain as ``run`` says; return the summary (also in the
     out dir). A failed run still writes its summary, then raises ``SnarpyError``."""
     with Signals() as signals:
@@ -114,6 +114,8 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
         # The lower brain ends cleanly (status 0) when it sees our side go: then it was
         # this side of the bridge (the launcher's own helper) that failed, not B.
         if lower.ended_by_itself(timeout=END_TIMEOUT_S):  # it writes its outputs first
+            if run.lower_ended() != "peer gone":  # it ended the run itself (its backstop)
+                return Outcome(None)
             return Outcome("failed", f"the higher brain's side of the bridge failed: {error}")
         lower.stop(timeout=5)
         return Outcome("failed", f"the lower brain died: {lower.complaint()}")
@@ -194,4 +196,4 @@ def run_agent(
         higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent))
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
                           backend, queues, prefix)
-    return run(higher, checked, progress)
+    return launch(higher, checked, progress)

@@ -37,7 +37,6 @@ summary.json) and ``close`` (nothing of it left, however the run ended).
 
 from __future__ import annotations
 
-import json
 import os
 import shlex
 import shutil
@@ -267,7 +266,7 @@ class ChildBrain(HigherBrain):
             if not lower.alive():  # it died, and that is why the program exited
                 raise SnarpyError(f"the lower brain died: {lower.complaint()}")
             lower.stop(signal.SIGINT)
-        return "done" if _lower_ended(run) in ("peer gone", "interrupted") else None
+        return "done" if run.lower_ended() in ("peer gone", "interrupted") else None
 
     def _after_the_lower_brain(self, lower: LowerBrain) -> str | None:
         """The lower brain ended first: at --duration (status 0), or it died."""
@@ -304,14 +303,6 @@ class ChildBrain(HigherBrain):
                 self.proc.wait()
         if self._relay is not None:
             self._relay.join(timeout=1)
-
-
-def _lower_ended(run: Run) -> str | None:
-    """How the lower brain's summary says its run ended (None: it wrote none)."""
-    try:
-        return json.loads((run.out / "summary.json").read_text(encoding="utf-8"))["ended"]
-    except (OSError, ValueError, KeyError):
-        return None
 
 
 def _name_of(command: list[str]) -> str:

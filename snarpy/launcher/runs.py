@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,6 +50,14 @@ class Run:
                 "--set", f"backend={self.backend}", "--set", f"prefix={self.prefix}",
                 "--set", f"agent={self.name}"]
         return args + ["--realtime"] * self.realtime + ["--gui"] * self.gui
+
+    def lower_ended(self) -> str | None:
+        """How the lower brain's summary says the run ended (None: it wrote none)."""
+        try:
+            summary = json.loads((self.out / "summary.json").read_text(encoding="utf-8"))
+            return summary["ended"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
 
     def clear_outputs(self) -> None:
         """Remove a previous run's outputs, so what is left in the out dir is this run's."""
