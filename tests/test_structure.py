@@ -59,7 +59,7 @@ KNOWN_UPWARD = {
     # reasoner: the Client a lower brain asks with lives beside the KL server
     ("brains.AskingAvoid", "snarpy.reasoner"),
     # reasoner: finding a brain's file is the SAL's; the launcher side should not import it
-    ("snarpy.asking", "snarpy.sim.brain"),
+    ("snarpy.asking", "snarpy.sim.loader"),
 }
 
 
@@ -195,11 +195,9 @@ MAX_FUNCTION_LINES = 60
 # Data tables (named) may be longer than a function: they are read, not followed.
 DATA_TABLES: dict[str, str] = {}
 # Offenders today, with their size now: each may only shrink, and comes off this list
-# once it fits (the test fails until it is removed). Owners: sim (snarpy/sim), reasoner.
+# once it fits (the test fails until it is removed). Owner: reasoner.
 KNOWN_LONG: dict[str, int] = {
     "snarpy/asking.py:run_asking": 64,
-    "snarpy/sim/brain.py:run_brain": 72,
-    "snarpy/sim/world.py:parse_world": 65,
 }
 
 
