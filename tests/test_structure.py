@@ -23,6 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYER_OF = [
     ("snarpy.cli", "cli"), ("snarpy.__main__", "cli"),
     ("snarpy.launcher", "launcher"), ("snarpy.asking", "launcher"),
+    ("snarpy.foreign", "launcher"), ("snarpy.sneps", "launcher"),  # other higher brains
     ("snarpy.reasoner", "reasoner"),  # the KL served over robotipc: a higher brain
     ("snarpy.pml.pmlb", "PMLb"),
     ("snarpy.pml.directives", "directives"), ("snarpy.pml.reasoner_protocol", "directives"),
@@ -112,7 +113,8 @@ def imports_of(path: Path, name: str, modules: dict[str, Path]) -> set[str]:
 
 def layer(name: str) -> str:
     for prefix, which in LAYER_OF:
-        if name == prefix or name.startswith(prefix + "."):
+        # "snarpy" is the package's face only: a new module must be given its layer
+        if name == prefix or (name.startswith(prefix + ".") and prefix != "snarpy"):
             return which
     raise AssertionError(f"{name} has no layer: add it to LAYER_OF in tests/test_structure.py")
 
