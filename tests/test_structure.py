@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # Each module's layer: the first prefix that matches its dotted name wins.
 LAYER_OF = [
     ("snarpy.cli", "cli"), ("snarpy.__main__", "cli"),
+    ("snarpy.sweep", "cli"),  # many ordinary runs, each as the CLI would start it
     ("snarpy.launcher", "launcher"), ("snarpy.asking", "launcher"),
     ("snarpy.foreign", "launcher"), ("snarpy.sneps", "launcher"),  # other higher brains
     ("snarpy.reasoner", "reasoner"),  # the KL served over robotipc: a higher brain
