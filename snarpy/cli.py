@@ -52,12 +52,26 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     add_run_options(p, "runs/AGENT-WORLD", "every random choice")
     p.add_argument("--backend", default="mqi", choices=["mqi", "direct", "auto"],
                    help="how robotipc reaches the queues (mqi: the C helper)")
+    p.add_argument("--remember", type=_moments, nargs="?", const=1000, default=None,
+                   metavar="N", help="episodic memory: keep the last N moments (1000) of "
+                                     "what the agent saw and did; writes beliefs.snepslog")
     p.add_argument("--brain", default=None,
                    help="the paper's second architecture: this brain is in charge and "
                         "asks --reasoner (e.g. AskingAvoid)")
     p.add_argument("--reasoner", default=None, metavar="FILE",
                    help="a .snepslog file the --brain asks (served as agent 0)")
     p.set_defaults(func=_run)
+
+
+def _moments(text: str) -> int:
+    """``--remember N``: a positive whole number of moments."""
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive number of moments, not {text!r}")
+    return n
 
 
 # Exit statuses of runs stopped by a signal, as a shell reports them (128 + signal).
@@ -75,7 +89,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.agent is None and args.higher is None:
         raise SnarpyError("snarpy run needs an AGENT (avoid, chacha or a .snepslog file), "
                           "--higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
-    brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher)
+    brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher,
+                                  remember=args.remember)
     out = args.out or str(Path("runs") / f"{brain.name}-{Path(args.world).stem}")
     show = None
     if sys.stderr.isatty() and not args.json:
@@ -109,7 +124,8 @@ def _print_run(summary: dict, out: str) -> None:
     else:  # a higher brain in another process: what it asked of the robot
         asked = ", ".join(f"{n} {word}" for word, n in summary.get("directives", {}).items())
         print(f"  directives: {asked or 'none'}")
-    print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png")
+    wrote = ", beliefs.snepslog" if "memory" in summary else ""
+    print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png{wrote}")
 
 
 def add_agents(sub: argparse._SubParsersAction) -> None:

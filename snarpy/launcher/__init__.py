@@ -153,17 +153,21 @@ def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
 
 
 def higher_brain(agent: str | Path | None, act: str | None = None,
-                 higher: str | None = None) -> HigherBrain:
+                 higher: str | None = None, remember: int | None = None) -> HigherBrain:
     """The higher brain a user named: ``higher``, a command line (``'sbcl --script
     brain.lisp'``), as a ``ChildBrain``; else ``agent``, a bundled agent or a ``.snepslog``
-    file performing ``act``, as a ``KLBrain``. (Brains in other languages given by their
-    file map onto a ``ChildBrain`` here.)"""
+    file performing ``act``, as a ``KLBrain`` that keeps the last ``remember`` moments in
+    episodic memory (None: none). (Brains in other languages given by their file map onto
+    a ``ChildBrain`` here.)"""
     from snarpy.agents import find_agent
 
     if higher is not None:
+        if remember is not None:
+            raise SnarpyError("--remember is the KL's episodic memory; a --higher program "
+                              "keeps its own")
         command = shlex.split(higher)
         return ChildBrain(command, name=Path(str(agent)).stem if agent else None)
-    return KLBrain(find_agent(agent, act))
+    return KLBrain(find_agent(agent, act), remember)
 
 
 def run_agent(
@@ -180,6 +184,7 @@ def run_agent(
     prefix: str = robotipc.DEFAULT_PREFIX,
     progress: Progress | None = None,
     higher: HigherBrain | None = None,
+    remember: int | None = None,
 ) -> dict[str, Any]:
     """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
 
@@ -188,12 +193,14 @@ def run_agent(
     ``ChildBrain`` for a program in another language), that higher brain, and ``agent``
     only names the run. ``duration`` is in robot seconds (simulated, unless
     ``realtime``). ``progress(time, duration, acts)`` is called about twice a wall-clock
-    second.
+    second. ``remember``: the KL keeps the last that many moments of what it saw and did
+    (``snarpy.pml.memory``) and the run writes ``beliefs.snepslog``.
     """
     from snarpy.agents import find_agent
 
     if higher is None:
-        higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent))
+        higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent),
+                         remember)
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
                           backend, queues, prefix)
     return launch(higher, checked, progress)

@@ -10,6 +10,9 @@ summary.json) and ``close`` (nothing of it left, however the run ended).
   is done (``ended: done``) or at ``--duration`` (``ended: duration``) it tells the lower
   brain ``END``. Its summary keys: ``act``, ``acts`` (acts performed by name),
   ``primitive_acts``, ``acts_performed`` (all acts), also when the run fails or is stopped.
+  With ``remember`` (``--remember N``) its PMLb keeps an episodic memory
+  (``snarpy.pml.memory``) and the run writes ``beliefs.snepslog``; ``memory`` in the
+  summary gives its figures.
 - ``ChildBrain``: any program (``snarpy run --higher 'CMD ARGS...'``), in any language,
   run as a child process. It reaches its side of the bridge (agent 0) by starting the mqI
   helper itself, as the paper's Lisp brain does, and speaks the directive protocol
@@ -59,6 +62,7 @@ if TYPE_CHECKING:
     from snarpy.agents import Agent
     from snarpy.kl import KL
     from snarpy.launcher.runs import Run
+    from snarpy.pml.memory import Memory
 
 Check = Callable[[], None]  # raises to stop (the launcher's signals)
 Progress = Callable[[float, float, int], None]  # (robot seconds, duration, acts)
@@ -116,19 +120,27 @@ def _handshake(link: pmlb.PMLb, lower: LowerBrain, check: Check = lambda: None) 
 class KLBrain(HigherBrain):
     """A ``.snepslog`` agent performed by the KL in this process (PMLa, PMLb: agent 0)."""
 
-    def __init__(self, agent: Agent) -> None:
-        self.agent, self.name = agent, agent.name
+    def __init__(self, agent: Agent, remember: int | None = None) -> None:
+        """``remember``: keep the last that many moments (>= 1) in episodic memory."""
+        if remember is not None and remember < 1:
+            raise SnarpyError(f"--remember keeps at least 1 moment, not {remember}")
+        self.agent, self.name, self.remember = agent, agent.name, remember
         self.kl: KL | None = None
+        self.memory: Memory | None = None
+        self.out: Path | None = None  # where beliefs.snepslog goes
         self.bridge: robotipc.Bridge | None = None
         self.link: pmlb.PMLb | None = None
 
     def prepare(self, run: Run) -> None:
         from snarpy.kl import KL
+        from snarpy.pml.memory import Memory
         from snarpy.pml.pmla import load_agent
 
         self.kl = KL()
         load_agent(self.kl, self.agent.kl_file, seed=run.seed)
         _check_act(self.kl, self.agent)
+        if self.remember is not None:
+            self.memory, self.out = Memory.watching(self.kl, self.remember), run.out
 
     def lower_duration(self, run: Run) -> float:
         return run.duration + 10.0  # this brain ends the run; the lower brain's is a backstop
@@ -136,7 +148,8 @@ class KLBrain(HigherBrain):
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         self.bridge = robotipc.open_bridge(0, run.q1, run.q2, backend=run.backend,
                                            prefix=run.prefix)
-        self.link = pmlb.PMLb(self.bridge)
+        self.link = (pmlb.PMLb(self.bridge) if self.memory is None
+                     else self.memory.pmlb(self.bridge))
         _handshake(self.link, lower, check)
         pmlb.connect(self.link)
 
@@ -171,6 +184,8 @@ class KLBrain(HigherBrain):
         if record is not None:
             report.update(acts_performed=record.acts, acts=dict(record.counts),
                           primitive_acts=dict(record.primitives))
+        if self.memory is not None:  # what it remembers, however the run ended
+            report["memory"] = self.memory.write(self.out / "beliefs.snepslog")
         return report
 
     def close(self) -> None:

@@ -9,7 +9,8 @@ from pathlib import Path
 from snarpy import robotipc
 from snarpy.options import check_duration, check_out_dir, check_seed
 
-OUTPUTS = ("summary.json", "trajectory.csv", "trajectory.png")  # what a run leaves in --out
+# What a run leaves in --out (beliefs.snepslog: a run that remembers, --remember)
+OUTPUTS = ("summary.json", "trajectory.csv", "trajectory.png", "beliefs.snepslog")
 
 
 @dataclass(frozen=True)

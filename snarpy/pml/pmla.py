@@ -39,7 +39,7 @@ from snarpy.kl import KL, Reply
 from snarpy.kl.acting import Acting
 from snarpy.kl.acting import install as install_acting
 from snarpy.kl.syntax import Reader
-from snarpy.pml import numbers
+from snarpy.pml import memory, numbers
 
 MARK = "__primaction__"
 EXTENSION = "pmla"  # kl.extensions[EXTENSION]: the modules loaded into a KL, by path
@@ -136,7 +136,8 @@ def load_agent(kl: KL, path: str | Path, seed: int | None = None) -> list[Reply]
 
 
 def install(kl: KL, seed: int = 0) -> Acting:
-    """Acting for ``kl``, comparisons of numbers (``snarpy.pml.numbers``), plus PMLa
+    """Acting for ``kl``, comparisons of numbers (``snarpy.pml.numbers``), the act
+    ``forget(P)`` (``snarpy.pml.memory``), plus PMLa
     loading: ``kl.load(FILE)`` and the SNePSLOG ``load
     FILE`` also load the PMLa module beside FILE, and ``load-pmla FILE.py`` the one it
     names (through the KL's load hook)."""
@@ -145,6 +146,7 @@ def install(kl: KL, seed: int = 0) -> Acting:
         return acting
     kl.extend(EXTENSION, {})  # the PMLa modules loaded into this KL, by path
     numbers.install(kl)  # less(x, y) and greater(x, y) of numbers, known when wondered
+    memory.install(kl)  # the mental act forget(P): gone from belief and from memory
 
     def beside(path: Path) -> None:
         py = pmla_beside(path)
