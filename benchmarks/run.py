@@ -14,6 +14,11 @@ brains drive the same PMLc: the Lisp avoid agent (SBCL), the Prolog one (SWI-Pro
 real SNePS 2.8 (when ``SNEPS_HOME`` is set; its core is built before timing starts):
 ``lisp_x_real_time``, ``prolog_x_real_time``, ``sneps_x_real_time``. A brain whose
 interpreter is missing is left out of the figures.
+
+The paper's second architecture runs in the same loop: ``snarpy run --brain AskingAvoid
+--reasoner examples/asking/rules.snepslog`` (Avoid in charge, asking the KL each step),
+with the reasoner's round trip per ASK as the brain sees it (``ask_round_trip``: a
+``Client`` asking a ``snarpy reasoner`` process, both with their mqI helpers).
 """
 
 from __future__ import annotations
@@ -29,10 +34,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from snarpy.asking import run_asking
 from snarpy.foreign import bridge_environment, higher_command
 from snarpy.launcher import run_agent
+from snarpy.reasoner import Client
 from snarpy.resources import data_dir
 from snarpy.sim import run_brain
+
+RULES = data_dir("examples") / "asking" / "rules.snepslog"
 
 
 def timed(fn, **kwargs) -> tuple[float, dict]:
@@ -75,6 +84,28 @@ def run_foreign(command: list[str], world: str, duration: float, seed: int, out:
     return json.loads((out / "summary.json").read_text())
 
 
+def ask_round_trip(asks: int = 2000) -> dict:
+    """Microseconds per ASK (median of five batches), the brain's wait for an answer."""
+    prefix = f"snarpybench{os.getpid()}"
+    server = subprocess.Popen([sys.executable, "-m", "snarpy", "reasoner", str(RULES),
+                               "--prefix", prefix], stderr=subprocess.DEVNULL)
+    try:
+        with Client(prefix=prefix) as kl:
+            kl.tell("reading(front, 0.42). reading(left, 0.9). reading(right, 1.3).")
+            batches = []
+            for _ in range(5):
+                start = time.perf_counter()
+                for _ in range(asks // 5):
+                    kl.ask("shouldgo(?d)?")
+                batches.append((time.perf_counter() - start) / (asks // 5))
+        server.wait(timeout=30)
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
+    return {"asks": asks, "us_per_ask": round(1e6 * statistics.median(batches), 1)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print only the JSON figures")
@@ -83,8 +114,8 @@ def main() -> None:
     parser.add_argument("--world", default="walls")
     args = parser.parse_args()
 
-    agent_x, brain_x, ratios = [], [], []
-    agent_last = brain_last = None
+    agent_x, brain_x, asking_x, ratios = [], [], [], []
+    agent_last = brain_last = asking_last = None
     brains = foreign_brains()
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
     foreign_last: dict[str, dict] = {}
@@ -100,6 +131,10 @@ def main() -> None:
                                        out_dir=Path(tmp) / f"agent{i}")
             wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
                                        duration=args.duration, seed=i)
+            wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
+                                        world=args.world, duration=args.duration, seed=i,
+                                        out_dir=Path(tmp) / f"asking{i}")
+            asking_x.append(asking_last["sim_seconds"] / wall_c)
             agent_x.append(agent_last["sim_seconds"] / wall_a)
             brain_x.append(brain_last["sim_seconds"] / wall_b)
             ratios.append(agent_x[-1] / brain_x[-1])
@@ -117,6 +152,14 @@ def main() -> None:
             "distance_m": brain_last["distance_m"],
             "collisions": brain_last["collisions"],
         },
+        "asking_avoid_brain": {
+            "x_real_time": round(statistics.median(asking_x), 1),
+            "distance_m": asking_last["distance_m"],
+            "collisions": asking_last["collisions"],
+            "asks": asking_last["asks"],
+            "reasoner_ms_per_request": asking_last["reasoner_ms_per_request"],
+        },
+        "reasoner_round_trip": ask_round_trip(),
         "agent_to_brain_speed_ratio": round(statistics.median(ratios), 3),
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
