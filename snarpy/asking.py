@@ -57,9 +57,8 @@ def run_asking(
     summary_file.unlink(missing_ok=True)
     args = ["--world", str(world), "--robot", robot, "--seed", str(seed), "--out", str(out),
             "--duration", str(duration), "--set", f"q1={q1}", "--set", f"q2={q2}",
-            "--set", f"backend={backend}", "--set", f"prefix={prefix}"]
-    args += ["--realtime"] if realtime else []
-    args += ["--gui"] if gui else []
+            "--set", f"backend={backend}", "--set", f"prefix={prefix}",
+            *(["--realtime"] if realtime else []), *(["--gui"] if gui else [])]
     kl = KL()
     load_agent(kl, kl_file, seed=seed)  # a bad file costs no process
     wall_start = time.monotonic()
@@ -67,16 +66,7 @@ def run_asking(
     bridge = None
     try:
         bridge = robotipc.open_bridge(0, q1, q2, backend=backend, prefix=prefix)
-        reasoner = Reasoner(kl, bridge)
-        try:
-            reasoner.serve(idle=lambda: not lower.alive())
-        except KeyboardInterrupt:
-            lower.stop(signal.SIGINT)
-            reasoner.ended = "interrupted"
-        try:
-            lower.proc.wait(timeout=END_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            lower.stop()
+        reasoner = _serve(Reasoner(kl, bridge), lower)
         if not summary_file.is_file():
             raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
         summary = json.loads(summary_file.read_text())
@@ -91,6 +81,20 @@ def run_asking(
         lower.stop(timeout=5)
         lower.close()
         robotipc.unlink_queues(robotipc.queue_name(q1, prefix), robotipc.queue_name(q2, prefix))
+
+
+def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
+    """Answer the brain until it says BYE (or dies, or Ctrl-C), then let it end."""
+    try:
+        reasoner.serve(idle=lambda: not lower.alive())
+    except KeyboardInterrupt:
+        lower.stop(signal.SIGINT)  # it writes its outputs
+        reasoner.ended = "interrupted"
+    try:
+        lower.proc.wait(timeout=END_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        lower.stop()
+    return reasoner
 
 
 def _reasoner_report(reasoner: Reasoner, kl_file: str | Path, wall: float) -> dict[str, Any]:

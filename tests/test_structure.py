@@ -198,10 +198,8 @@ MAX_FUNCTION_LINES = 60
 # Data tables (named) may be longer than a function: they are read, not followed.
 DATA_TABLES: dict[str, str] = {}
 # Offenders today, with their size now: each may only shrink, and comes off this list
-# once it fits (the test fails until it is removed). Owner: reasoner.
-KNOWN_LONG: dict[str, int] = {
-    "snarpy/asking.py:run_asking": 64,
-}
+# once it fits (the test fails until it is removed).
+KNOWN_LONG: dict[str, int] = {}
 
 
 _C_HEAD = re.compile(r"^(?:[A-Za-z_][\w \t*]*?[\s*])?(\w+)\s*\([^;]*$")
