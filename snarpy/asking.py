@@ -88,7 +88,10 @@ def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
     try:
         reasoner.serve(idle=lambda: not lower.alive())
     except KeyboardInterrupt:
-        lower.stop(signal.SIGINT)  # it writes its outputs
+        # The brain stops too and writes its outputs. The bridge may have been cut short
+        # mid-request: closing it tells the brain (PeerGone) not to wait for a reply.
+        lower.proc.send_signal(signal.SIGINT)
+        reasoner.bridge.shutdown()
         reasoner.ended = "interrupted"
     try:
         lower.proc.wait(timeout=END_TIMEOUT_S)

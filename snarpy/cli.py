@@ -55,6 +55,9 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--remember", type=_moments, nargs="?", const=1000, default=None,
                    metavar="N", help="episodic memory: keep the last N moments (1000) of "
                                      "what the agent saw and did; writes beliefs.snepslog")
+    p.add_argument("--summarise", action="store_true",
+                   help="with --remember: fold what leaves the window into times(ACT, N) and "
+                        "nearest(GROUP, D, T)")
     p.add_argument("--brain", default=None,
                    help="the paper's second architecture: this brain is in charge and "
                         "asks --reasoner (e.g. AskingAvoid)")
@@ -89,8 +92,9 @@ def _run(args: argparse.Namespace) -> int:
     if args.agent is None and args.higher is None:
         raise SnarpyError("snarpy run needs an AGENT (avoid, chacha or a .snepslog file), "
                           "--higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
+    remember = args.remember or (1000 if args.summarise else None)
     brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher,
-                                  remember=args.remember)
+                                  remember=remember, summarise=args.summarise)
     out = args.out or str(Path("runs") / f"{brain.name}-{Path(args.world).stem}")
     show = None
     if sys.stderr.isatty() and not args.json:

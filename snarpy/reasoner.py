@@ -236,8 +236,8 @@ class Client:
             if self._performing:
                 self.stop()
             self._call("BYE")
-        except robotipc.RobotIPCError:
-            pass  # the reasoner is gone already: nothing to say goodbye to
+        except (robotipc.RobotIPCError, ReasonerError):
+            pass  # the reasoner is gone, or an interrupted request's reply came first
         finally:
             if self.owns_bridge:
                 self.bridge.shutdown()

@@ -153,11 +153,13 @@ def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
 
 
 def higher_brain(agent: str | Path | None, act: str | None = None,
-                 higher: str | None = None, remember: int | None = None) -> HigherBrain:
+                 higher: str | None = None, remember: int | None = None,
+                 summarise: bool = False) -> HigherBrain:
     """The higher brain a user named: ``higher``, a command line (``'sbcl --script
     brain.lisp'``), as a ``ChildBrain``; else ``agent``, a bundled agent or a ``.snepslog``
     file performing ``act``, as a ``KLBrain`` that keeps the last ``remember`` moments in
-    episodic memory (None: none). (Brains in other languages given by their file map onto
+    episodic memory (None: none), ``summarise`` folding what it forgets into a summary.
+    (Brains in other languages given by their file map onto
     a ``ChildBrain`` here.)"""
     from snarpy.agents import find_agent
 
@@ -167,7 +169,7 @@ def higher_brain(agent: str | Path | None, act: str | None = None,
                               "keeps its own")
         command = shlex.split(higher)
         return ChildBrain(command, name=Path(str(agent)).stem if agent else None)
-    return KLBrain(find_agent(agent, act), remember)
+    return KLBrain(find_agent(agent, act), remember, summarise)
 
 
 def run_agent(
@@ -185,6 +187,7 @@ def run_agent(
     progress: Progress | None = None,
     higher: HigherBrain | None = None,
     remember: int | None = None,
+    summarise: bool = False,
 ) -> dict[str, Any]:
     """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
 
@@ -194,13 +197,14 @@ def run_agent(
     only names the run. ``duration`` is in robot seconds (simulated, unless
     ``realtime``). ``progress(time, duration, acts)`` is called about twice a wall-clock
     second. ``remember``: the KL keeps the last that many moments of what it saw and did
-    (``snarpy.pml.memory``) and the run writes ``beliefs.snepslog``.
+    (``snarpy.pml.memory``) and the run writes ``beliefs.snepslog``; ``summarise``: it
+    folds what it forgets into a summary.
     """
     from snarpy.agents import find_agent
 
     if higher is None:
         higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent),
-                         remember)
+                         remember, summarise)
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
                           backend, queues, prefix)
     return launch(higher, checked, progress)

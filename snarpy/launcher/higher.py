@@ -120,11 +120,14 @@ def _handshake(link: pmlb.PMLb, lower: LowerBrain, check: Check = lambda: None) 
 class KLBrain(HigherBrain):
     """A ``.snepslog`` agent performed by the KL in this process (PMLa, PMLb: agent 0)."""
 
-    def __init__(self, agent: Agent, remember: int | None = None) -> None:
-        """``remember``: keep the last that many moments (>= 1) in episodic memory."""
+    def __init__(self, agent: Agent, remember: int | None = None,
+                 summarise: bool = False) -> None:
+        """``remember``: keep the last that many moments (>= 1) in episodic memory;
+        ``summarise``: fold what leaves it into a summary (``snarpy.pml.memory``)."""
         if remember is not None and remember < 1:
             raise SnarpyError(f"--remember keeps at least 1 moment, not {remember}")
-        self.agent, self.name, self.remember = agent, agent.name, remember
+        self.agent, self.name = agent, agent.name
+        self.remember, self.summarise = remember, summarise
         self.kl: KL | None = None
         self.memory: Memory | None = None
         self.out: Path | None = None  # where beliefs.snepslog goes
@@ -140,7 +143,8 @@ class KLBrain(HigherBrain):
         load_agent(self.kl, self.agent.kl_file, seed=run.seed)
         _check_act(self.kl, self.agent)
         if self.remember is not None:
-            self.memory, self.out = Memory.watching(self.kl, self.remember), run.out
+            self.memory = Memory.watching(self.kl, self.remember, self.summarise)
+            self.out = run.out
 
     def lower_duration(self, run: Run) -> float:
         return run.duration + 10.0  # this brain ends the run; the lower brain's is a backstop

@@ -14,8 +14,12 @@ distances with ``less``/``greater`` (``snarpy.pml.numbers``). Answers come in no
 particular order: "when did it last ..." is the largest TIME among them.
 
 The bound: the last N *moments* (distinct times) are kept (default 1000: 250 robot
-seconds of the avoid agent, which has a moment every 0.25 s). A moment that falls out of
-the window is *forgotten*: ``forget(kl, P)`` retracts P, and whatever rested on it stops
+seconds of the avoid agent, which has a moment every 0.25 s). With ``--summarise`` what
+leaves the window is first folded into a summary of everything before it, two beliefs
+per act or sensor group, replaced as they change: ``times(ACT, COUNT)`` (ACT was begun
+COUNT times before the window) and ``nearest(GROUP, DISTANCE, TIME)`` (the nearest
+reading before the window, and when). A moment that falls out of the window is
+*forgotten*: ``forget(kl, P)`` retracts P, and whatever rested on it stops
 being believed, and then both are removed from the KL's memory as well (its intern
 table, belief index and caches), so a long run's KL and its belief file stay the size of
 the window: the paper's "forget ... more than merely disbelief".
@@ -53,14 +57,15 @@ def forget(kl: KL, p: str | Term) -> list[Term]:
     lost = [h for h in hyps if h.hyp] + [t for h in hyps for t in kl.retract(h) if t is not h]
     gone = [t for t in dict.fromkeys(lost) if not t.believed and not t.hyp]
     for t in gone:
-        _drop(kl, t)
+        drop(kl, t)
     if gone:
         kl._parsed.clear()  # a remembered text must not bring a forgotten term back
     return gone
 
 
-def _drop(kl: KL, t: Term) -> None:
-    """Remove a proposition nobody believes from the KL's tables (not its parts)."""
+def drop(kl: KL, t: Term) -> None:
+    """Remove a proposition nobody believes, and its negation, from the KL's tables (not
+    its parts)."""
     beliefs = kl.beliefs
     for table in (beliefs._touched, beliefs._wide, beliefs.dependents):
         table.pop(t, None)
@@ -70,7 +75,9 @@ def _drop(kl: KL, t: Term) -> None:
         kl._wffs.pop(t.wff, None)
     neg = t._neg
     if neg is not None and not neg.believed and not neg.hyp:
-        _drop(kl, neg)
+        drop(kl, neg)
+        kl.terms._table.pop(("andor", 0, 0, frozenset((t,))), None)
+        t._neg = None
     if type(t) is Mol:
         kl.terms._table.pop(("m", t.functor, t.args), None)
 
@@ -87,10 +94,11 @@ def install(kl: KL) -> None:
 class Memory:
     """The episodic memory of one KL, keeping the last ``moments`` moments."""
 
-    def __init__(self, kl: KL, moments: int = DEFAULT_MOMENTS) -> None:
+    def __init__(self, kl: KL, moments: int = DEFAULT_MOMENTS, summarise: bool = False) -> None:
         if moments < 1:
             raise ValueError(f"--remember keeps at least 1 moment, not {moments}")
         self.kl, self.moments = kl, moments
+        self.summary = Summary(kl) if summarise else None
         self.now = 0.0  # robot seconds
         self.window: deque[tuple[float, list[Term]]] = deque()
         self.forgotten = 0  # beliefs forgotten to keep the bound
@@ -98,9 +106,10 @@ class Memory:
         self._saw, self._did = t.atom("saw"), t.atom("did")
 
     @classmethod
-    def watching(cls, kl: KL, moments: int = DEFAULT_MOMENTS) -> Memory:
+    def watching(cls, kl: KL, moments: int = DEFAULT_MOMENTS,
+                 summarise: bool = False) -> Memory:
         """A memory of ``kl`` that already remembers its primitive acts (``watch_acts``)."""
-        memory = cls(kl, moments)
+        memory = cls(kl, moments, summarise)
         memory.watch_acts()
         return memory
 
@@ -120,7 +129,7 @@ class Memory:
     def saw(self, group: str, distance: float) -> None:
         """Remember that ``group`` read ``distance`` (robot units) now."""
         t = self.kl.terms
-        self._remember(t.mol(self._saw, (t.atom(group), _number(t, round(distance, 2)),
+        self._remember(t.mol(self._saw, (t.atom(group), _number(t, round(float(distance), 2)),
                                          self._time())))
 
     def did(self, act: Term) -> None:
@@ -132,13 +141,15 @@ class Memory:
         self.now += seconds
 
     def _time(self) -> Atom:
-        return _number(self.kl.terms, round(self.now, 3))
+        return _number(self.kl.terms, round(float(self.now), 3))
 
     def _remember(self, belief: Term) -> None:
         if not self.window or self.window[-1][0] != self.now:
             self.window.append((self.now, []))
             while len(self.window) > self.moments:
                 for old in self.window.popleft()[1]:
+                    if self.summary is not None:
+                        self.summary.fold(old)
                     self.forgotten += len(forget(self.kl, old))
         self.kl.assert_hypothesis(belief)
         self.window[-1][1].append(belief)
@@ -160,8 +171,41 @@ class Memory:
         return act
 
 
+class Summary:
+    """What the window forgot, kept as ``times(ACT, COUNT)`` and ``nearest(GROUP,
+    DISTANCE, TIME)`` beliefs, one of each per act and per group."""
+
+    def __init__(self, kl: KL) -> None:
+        self.kl = kl
+        self.facts: dict[Term, Term] = {}  # act or group -> its summary belief now
+        self.counts: dict[Term, int] = {}
+        self.nearest: dict[Term, float] = {}
+
+    def fold(self, belief: Term) -> None:
+        """Add a remembered ``saw``/``did`` belief, about to be forgotten, to the summary."""
+        terms = self.kl.terms
+        name = belief.functor.name
+        if name == "did":
+            act = belief.args[0]
+            self.counts[act] = n = self.counts.get(act, 0) + 1
+            self._replace(act, terms.mol("times", (act, _number(terms, n))))
+        elif name == "saw":
+            group, distance, when = belief.args
+            d = float(distance.name)
+            if d < self.nearest.get(group, float("inf")):
+                self.nearest[group] = d
+                self._replace(group, terms.mol("nearest", (group, distance, when)))
+
+    def _replace(self, key: Term, fact: Term) -> None:
+        old = self.facts.get(key)
+        if old is not None:
+            forget(self.kl, old)
+        self.kl.assert_hypothesis(fact)
+        self.facts[key] = fact
+
+
 def _number(terms, x: float) -> Atom:
-    return terms.atom(number_name(repr(float(x))))
+    return terms.atom(number_name(repr(x)))
 
 
 def _value_term(terms, value: object) -> Term:

@@ -14,6 +14,10 @@ proves ``reading(front, f)`` first, which gives ``f`` its number, then compares.
 ``{reading(front, f), less(f, 0.5)} &=> near(front)`` the set has no order, and a
 comparison wondered about before ``f`` has a number cannot be made.)
 
+A KL keeps the last ``MAX_THEOREMS`` comparisons it made; older ones are dropped from
+belief and from memory (``snarpy.pml.memory``), and made again if asked again, so a
+reasoner answering a brain's fresh readings for hours stays the same size.
+
 This is the paper's ``ifdo`` idea ("to know whether P, do A") with a computation for A.
 ``install(kl)`` adds it to a KL; every KL made by ``snarpy.pml.pmla`` (``snarpy kl``,
 ``snarpy ask``, agents) and the reasoner has it.
@@ -22,13 +26,16 @@ This is the paper's ``ifdo`` idea ("to know whether P, do A") with a computation
 from __future__ import annotations
 
 import operator
+from collections import deque
 
 from snarpy.kl import KL, Atom, Mol, Term
 from snarpy.kl.acting.record import python_value
 from snarpy.kl.beliefs import EMPTY
+from snarpy.kl.terms import is_negation, negated
 
 #: The computed relations: name -> the comparison it makes of its two numbers.
 RELATIONS = {"less": operator.lt, "greater": operator.gt}
+MAX_THEOREMS = 10_000
 
 
 def _number(t: Term) -> float | None:
@@ -44,6 +51,7 @@ def install(kl: KL) -> None:
         return
     kl.extend("numbers", RELATIONS)
     terms = kl.terms
+    made: deque[Term] = deque()
 
     def wondered(pattern: Term) -> None:
         if type(pattern) is not Mol or len(pattern.args) != 2 or type(pattern.functor) is not Atom:
@@ -55,7 +63,19 @@ def install(kl: KL) -> None:
         if x is None or y is None:
             return
         fact = pattern if compare(x, y) else terms.complement(pattern)
-        if not fact.believed:
-            kl.beliefs.add_derived(fact, EMPTY)
+        if not fact.believed and kl.beliefs.add_derived(fact, EMPTY):
+            made.append(fact)
+            if len(made) > MAX_THEOREMS:
+                _unmake(kl, made.popleft())
 
     kl.add_wonder_hook(wondered)
+
+
+def _unmake(kl: KL, fact: Term) -> None:
+    """Drop an old comparison: it rests on nothing, so nothing rests on it."""
+    from snarpy.pml.memory import drop
+
+    if fact.believed and not fact.hyp and fact.origins == [EMPTY]:
+        fact.origins = None
+        kl.beliefs._lose(fact)
+        drop(kl, negated(fact) if is_negation(fact) else fact)

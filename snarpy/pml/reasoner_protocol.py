@@ -57,7 +57,7 @@ Example session (``>`` sent by the brain, ``<`` the reasoner's replies)::
     < yes
     < END ASKIF
     > ASK shouldgo(?d
-    < ERROR ASK <ask>:1:12: expected ')', found end of input
+    < ERROR ASK <ask>:1:12: expected ',' or ')', found end of input
 """
 
 from __future__ import annotations

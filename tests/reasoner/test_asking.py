@@ -137,6 +137,24 @@ def test_killing_the_lower_brain_ends_the_run_with_one_line_and_leaves_nothing(c
     assert len(err.strip().splitlines()) == 1 and "lower brain" in err
 
 
+def test_ctrl_c_ends_both_keeps_the_outputs_and_leaves_nothing(clean_after):
+    out = clean_after / "stopped"
+    launcher = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--brain", "AskingAvoid", "--reasoner",
+         str(RULES), "--duration", "600", "--out", str(out), "--json"],
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=ENV)
+    assert wait_until(lambda: any(str(out) in _cmd(p) and " snarpy.sim " in _cmd(p)
+                                  for p in filter(str.isdigit, os.listdir("/proc"))), 30)
+    time.sleep(3)  # let it drive a little
+    launcher.send_signal(signal.SIGINT)
+    printed, err = launcher.communicate(timeout=60)
+    assert launcher.returncode == 130, err
+    summary = json.loads(printed)
+    assert summary["ended"] == "interrupted" and summary["reasoner_ended"] == "interrupted"
+    assert 0 < summary["sim_seconds"] < 600 and summary["asks"] > 0
+    assert (out / "trajectory.png").is_file()
+
+
 def test_it_needs_a_brain_and_not_an_agent_too():
     assert "needs --brain" in snarpy("run", "--reasoner", str(RULES)).stderr
     assert "not both" in snarpy("run", "avoid", "--brain", "AskingAvoid", "--reasoner",

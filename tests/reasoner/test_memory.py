@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from snarpy.kl import KL
 from snarpy.pml import pmla
 from snarpy.pml.memory import Memory, forget
 
@@ -56,10 +57,47 @@ def test_memory_keeps_the_last_moments_and_answers_when():
     assert memory.forgotten == 12  # six moments of a reading and an act each
 
 
+def test_summarising_keeps_how_often_and_how_near_what_was_forgotten():
+    kl = pmla.agent_kl()
+    memory = Memory(kl, moments=2, summarise=True)
+    for distance, act in [(0.9, "straight"), (0.3, "hardturn"), (0.5, "hardturn"),
+                          (0.8, "straight"), (0.7, "left")]:
+        memory.saw("front", distance)
+        memory.did(kl.terms.atom(act))
+        memory.advance(0.25)
+    # the window holds robot seconds 0.75 and 1.0; 0, 0.25 and 0.5 are summarised
+    def held(pattern):
+        return kl.lookup(kl.parse(pattern))
+
+    assert held("times(?a, ?n)") == [kl.parse("times(straight, 1)"),
+                                     kl.parse("times(hardturn, 2)")]
+    assert held("nearest(?g, ?d, ?t)") == [kl.parse("nearest(front, 0.3, 0.25)")]
+    assert len(held("did(?a, ?t)")) == 2 and len(held("saw(?g, ?d, ?t)")) == 2
+
+
+def test_comparisons_made_long_ago_are_dropped_and_made_again(monkeypatch):
+    from snarpy.pml import numbers
+
+    monkeypatch.setattr(numbers, "MAX_THEOREMS", 50)
+    kl = pmla.agent_kl()
+    kl.tell("all(d)(reading(d) => (less(d, 0.5) => near(d))).")
+    size = None
+    for i in range(300):  # a fresh reading each time, as a brain tells them
+        kl.tell(f"reading({i / 1000}).")
+        assert [kl.parse(a) for a in kl.ask("near(?d)")] == [kl.parse(f"near({i / 1000})")]
+        kl.retract("reading(?d)")
+        if i == 100:
+            size = len(kl.terms)
+    assert len(kl.terms) < size + 3 * 200  # not 200 comparisons more: the old ones went
+    first = kl.parse("less(0.001, 0.5)")
+    assert not first.believed  # long dropped, and made again when asked:
+    assert kl.lookup(first) == [] and len(kl.ask(first)) == 1 and first.believed
+
+
 def test_a_remembering_run_writes_a_bounded_answerable_belief_file(tmp_path):
     out = tmp_path / "avoid-walls"
     result = snarpy("run", "avoid", "--world", "walls", "--duration", "600", "--remember",
-                    "400", "--out", str(out), "--json")
+                    "400", "--summarise", "--out", str(out), "--json")
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert summary["collisions"] == 0 and summary["memory"]["moments"] == 400
@@ -74,6 +112,11 @@ def test_a_remembering_run_writes_a_bounded_answerable_belief_file(tmp_path):
         assert len(when) == sum(line.startswith(f"did({act},") for line in lines)
     assert len(when) > 0 and len(snarpy("ask", str(beliefs), "did(decidedirection, ?t)?")
                                  .stdout.split()) == 400  # one decision a moment
+    # and what was forgotten, summarised: 2000 decisions before the window
+    summary_kl = KL()
+    assert [summary_kl.parse(a) for a in
+            snarpy("ask", str(beliefs), "times(decidedirection, ?n)?").stdout.split()] == [
+        summary_kl.parse("times(decidedirection, 2000)")]
     # a rule the user adds: when did you last see a wall closer than 0.6 (robot units)?
     mine = tmp_path / "mine.snepslog"
     mine.write_text(f"load {beliefs}\n"
