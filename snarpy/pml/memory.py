@@ -71,8 +71,8 @@ def drop(kl: KL, t: Term) -> None:
         table.pop(t, None)
     for d in beliefs.dependents.values():
         d.pop(t, None)
-    if t.wff:
-        kl._wffs.pop(t.wff, None)
+    if t.wff:  # its wffN name stays used, naming nothing now
+        kl.terms.numbered[t.wff - 1] = None
     neg = t._neg
     if neg is not None and not neg.believed and not neg.hyp:
         drop(kl, neg)
