@@ -17,13 +17,14 @@ from __future__ import annotations
 import json
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
-from snarpy.launcher import END_TIMEOUT_S, LowerBrain, _queue_ids
+from snarpy.launcher import END_TIMEOUT_S, LowerBrain, _queue_ids, unbegun
 from snarpy.reasoner import Reasoner
 
 
@@ -67,9 +68,7 @@ def run_asking(
     try:
         bridge = robotipc.open_bridge(0, q1, q2, backend=backend, prefix=prefix)
         reasoner = _serve(Reasoner(kl, bridge), lower)
-        if not summary_file.is_file():
-            raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
-        summary = json.loads(summary_file.read_text())
+        summary = _lower_summary(summary_file, lower, reasoner, [robot, world, seed])
         summary.update(_reasoner_report(reasoner, kl_file, time.monotonic() - wall_start))
         summary_file.write_text(json.dumps(summary, indent=2) + "\n")
         return summary
@@ -100,6 +99,23 @@ def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
     return reasoner
 
 
+def _lower_summary(summary_file: Path, lower: LowerBrain, reasoner: Reasoner,
+                   asked: list[Any]) -> dict[str, Any]:
+    """The lower brain's summary. A Ctrl-C here decides how the run ended (the brain may
+    have seen its peer go first); if it came before the brain began the run, there is no
+    summary yet, and ``asked`` (robot, world, seed) is what is known."""
+    stopped = reasoner.ended == "interrupted"
+    if summary_file.is_file():
+        summary = json.loads(summary_file.read_text())
+    elif stopped:
+        summary = dict(zip(("robot", "world", "seed"), asked, strict=True))
+    else:
+        raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
+    if stopped:
+        summary["ended"] = "interrupted"
+    return summary
+
+
 def _reasoner_report(reasoner: Reasoner, kl_file: str | Path, wall: float) -> dict[str, Any]:
     asks = reasoner.served.get("ASK", 0)
     return {
@@ -126,8 +142,11 @@ def run_from_args(args) -> int:
                          duration=args.duration, seed=args.seed,
                          realtime=args.realtime or args.gui, gui=args.gui,
                          out_dir=out, backend=args.backend)
+    early = unbegun(summary, out)
     if args.json:
         print(json.dumps(summary, indent=2))
+    elif early is not None:
+        print(early, file=sys.stderr)
     else:
         print(f"{summary['brain']} drove the {summary['robot']} {summary['distance_m']:.1f} m "
               f"in '{summary['world']}' over {summary['sim_seconds']:.0f} robot s "

@@ -108,11 +108,14 @@ def _run(args: argparse.Namespace) -> int:
     )
     if show is not None:
         print(file=sys.stderr)
+    unbegun = launcher.unbegun(summary, out)
     if args.json:
         print(json.dumps(summary, indent=2))
-    else:
+    elif unbegun is None:
         _print_run(summary, out)
-    if summary["ended"] == "terminated":
+    if unbegun is not None:
+        print(unbegun, file=sys.stderr)
+    elif summary["ended"] == "terminated":
         print("snarpy: stopped by SIGTERM; the run's outputs are written", file=sys.stderr)
     return _STOPPED.get(summary["ended"], 0)
 

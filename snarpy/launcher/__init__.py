@@ -48,10 +48,14 @@ if TYPE_CHECKING:
     from snarpy.agents import Agent
 
 __all__ = [
-    "END_TIMEOUT_S", "OUTPUTS", "START_TIMEOUT_S", "ChildBrain", "HigherBrain", "Interrupted",
-    "KLBrain", "LowerBrain", "Progress", "Run", "Signals", "_queue_ids", "finish",
-    "higher_brain", "launch", "perform", "run_agent", "start",
+    "END_TIMEOUT_S", "OUTPUTS", "START_TIMEOUT_S", "STOPPED", "ChildBrain", "HigherBrain",
+    "Interrupted", "KLBrain", "LowerBrain", "Progress", "Run", "Signals", "_queue_ids", "finish",
+    "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
 ]
+
+# How a run a user stopped ends (Ctrl-C, SIGTERM), and the words for it.
+STOPPED = {"interrupted": "interrupted", "terminated": "stopped by SIGTERM"}
+
 
 @dataclass
 class Outcome:
@@ -135,9 +139,9 @@ def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
     summary_file = run.out / "summary.json"
     if summary_file.is_file():
         summary = json.loads(summary_file.read_text(encoding="utf-8"))
-    elif outcome.error is None:
+    elif outcome.error is None and outcome.ended not in STOPPED:
         raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
-    else:
+    else:  # it failed, or a Ctrl-C or SIGTERM came before the lower brain began the run
         summary = {"robot": run.robot, "world": run.world, "seed": run.seed}
     summary.update({
         "agent": run.name,
@@ -150,6 +154,15 @@ def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
         summary["error"] = outcome.error
     summary_file.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     return summary
+
+
+def unbegun(summary: dict[str, Any], out: str | Path) -> str | None:
+    """The one line for a run stopped before its lower brain began it (its summary has no
+    robot seconds, and there is no trajectory); None for a run that began."""
+    if "sim_seconds" in summary:
+        return None
+    how = STOPPED.get(summary["ended"], summary["ended"])
+    return f"snarpy: {how} before the run began; wrote {out}/summary.json"
 
 
 def higher_brain(agent: str | Path | None, act: str | None = None,

@@ -85,3 +85,6 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"snarpy: error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # a stop before the run began (once it has, the run ends it)
+        print("snarpy: interrupted", file=sys.stderr)
+        return 130

@@ -9,7 +9,7 @@ import os
 import signal
 import subprocess
 import sys
-import time
+from pathlib import Path
 
 import pytest
 from support import wait_until
@@ -19,6 +19,7 @@ from snarpy.resources import data_dir
 PREFIX = f"snarpyask{os.getpid()}"
 ENV = {**os.environ, "PYTHONUNBUFFERED": "1", "SNARPY_PREFIX": PREFIX}
 RULES = data_dir("examples") / "asking" / "rules.snepslog"
+NOTING = Path(__file__).with_name("noting_brain.py")
 
 
 def snarpy(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -117,21 +118,30 @@ def test_a_rule_the_brain_cannot_use_stops_the_robot_and_the_run_goes_on(clean_a
     assert summary["ended"] == "duration" and summary["distance_m"] < 0.05
 
 
+def start_driving(out, *more: str) -> subprocess.Popen:
+    """A long asking run (NotingAvoid: AskingAvoid that says when it drives), once the
+    reasoner has answered the brain and robot time has passed."""
+    driving = out.with_name(f"{out.name}.driving")
+    launcher = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--brain", str(NOTING), "--reasoner",
+         str(RULES), "--duration", "600", "--out", str(out), *more],
+        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+        env={**ENV, "SNARPY_TEST_DRIVING": str(driving)},
+        # as at a terminal, even if this test runs with SIGINT ignored (a background job)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    wait_until(lambda: driving.exists() or launcher.poll() is not None, 120)
+    if launcher.poll() is not None or not driving.exists():
+        launcher.kill()
+        pytest.fail(f"the brains never drove: {launcher.communicate()}")
+    return launcher
+
+
 def test_killing_the_lower_brain_ends_the_run_with_one_line_and_leaves_nothing(clean_after):
     out = clean_after / "killed"
-    launcher = subprocess.Popen(
-        [sys.executable, "-m", "snarpy", "run", "--brain", "AskingAvoid", "--reasoner",
-         str(RULES), "--duration", "600", "--out", str(out)],
-        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=ENV)
-
-    def lower():
-        return [int(p) for p in filter(str.isdigit, os.listdir("/proc"))
-                if _cmd(p).startswith(f"{sys.executable} -m snarpy.sim ")
-                and str(out) in _cmd(p)]
-
-    assert wait_until(lambda: lower(), timeout=30)
-    time.sleep(2)  # let it drive a little
-    os.kill(lower()[0], signal.SIGKILL)
+    launcher = start_driving(out)
+    lower = [int(p) for p in filter(str.isdigit, os.listdir("/proc"))
+             if _cmd(p).startswith(f"{sys.executable} -m snarpy.sim ") and str(out) in _cmd(p)]
+    os.kill(lower[0], signal.SIGKILL)
     _, err = launcher.communicate(timeout=60)
     assert launcher.returncode == 2
     assert len(err.strip().splitlines()) == 1 and "lower brain" in err
@@ -139,13 +149,7 @@ def test_killing_the_lower_brain_ends_the_run_with_one_line_and_leaves_nothing(c
 
 def test_ctrl_c_ends_both_keeps_the_outputs_and_leaves_nothing(clean_after):
     out = clean_after / "stopped"
-    launcher = subprocess.Popen(
-        [sys.executable, "-m", "snarpy", "run", "--brain", "AskingAvoid", "--reasoner",
-         str(RULES), "--duration", "600", "--out", str(out), "--json"],
-        stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=ENV)
-    assert wait_until(lambda: any(str(out) in _cmd(p) and " snarpy.sim " in _cmd(p)
-                                  for p in filter(str.isdigit, os.listdir("/proc"))), 30)
-    time.sleep(3)  # let it drive a little
+    launcher = start_driving(out, "--json")
     launcher.send_signal(signal.SIGINT)
     printed, err = launcher.communicate(timeout=60)
     assert launcher.returncode == 130, err
@@ -153,6 +157,33 @@ def test_ctrl_c_ends_both_keeps_the_outputs_and_leaves_nothing(clean_after):
     assert summary["ended"] == "interrupted" and summary["reasoner_ended"] == "interrupted"
     assert 0 < summary["sim_seconds"] < 600 and summary["asks"] > 0
     assert (out / "trajectory.png").is_file()
+
+
+def test_ctrl_c_while_the_brain_starts_is_interrupted_in_one_line(clean_after):
+    out = clean_after / "early"
+    launcher = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--brain", "AskingAvoid", "--reasoner",
+         str(RULES), "--out", str(out)], stderr=subprocess.PIPE, stdout=subprocess.PIPE,
+        text=True, env=ENV, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:  # the brain's process is there, still starting Python and importing
+        assert wait_until(lambda: any(str(out) in _cmd(p) and " snarpy.sim " in _cmd(p)
+                                      for p in filter(str.isdigit, os.listdir("/proc"))), 60)
+        launcher.send_signal(signal.SIGINT)
+        printed, err = launcher.communicate(timeout=60)
+    finally:
+        if launcher.poll() is None:
+            launcher.kill()
+    assert launcher.returncode == 130, err
+    lines = err.strip().splitlines()
+    if (out / "summary.json").exists():
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["ended"] == "interrupted" and summary["reasoner_ended"] == "interrupted"
+        if "sim_seconds" not in summary:  # the brain had not begun the run
+            assert lines == [f"snarpy: interrupted before the run began; wrote {out}/summary.json"]
+        else:
+            assert "ended: interrupted" in printed
+    else:  # stopped before the reasoner began serving
+        assert lines == ["snarpy: interrupted"]
 
 
 def test_it_needs_a_brain_and_not_an_agent_too():

@@ -3,7 +3,9 @@ only in its environment (SNARPY_MQI, SNARPY_AGENT, SNARPY_Q1, SNARPY_Q2, SNARPY_
 and the directive protocol as snarpy/pml/directives.py writes it down.
 
     foreign_brain.py STEPS   STEPS rounds of DISTANCEQ front / MOVE / SLEEP 0.25, then exit 0
-    foreign_brain.py ever    the same until the lower brain ends the run (GONE), then exit 0
+    foreign_brain.py ever [MARK]   the same until the lower brain ends the run (GONE), then
+                             exit 0; given MARK, it creates that file after its first round
+                             (the evidence a test waits for that both brains are driving)
     foreign_brain.py fail    one round, then a complaint on stderr and exit 3
 """
 
@@ -46,7 +48,7 @@ class Helper:
         assert reply == word, reply
 
 
-def main(mode: str) -> int:
+def main(mode: str, mark: str | None = None) -> int:
     helper = Helper()
     rounds = 0
     try:
@@ -60,6 +62,8 @@ def main(mode: str) -> int:
             if helper.receive() != "OK":
                 return 4
             rounds += 1
+            if mark is not None and rounds == 1:
+                open(mark, "x").close()
     except EOFError:  # the lower brain ended the run: our peer is gone
         return 0
     if mode == "fail":
@@ -72,4 +76,4 @@ def main(mode: str) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main(*sys.argv[1:3]))

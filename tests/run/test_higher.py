@@ -14,7 +14,6 @@ import shlex
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -24,8 +23,8 @@ from support import wait_until
 BRAIN = Path(__file__).with_name("foreign_brain.py")
 
 
-def higher(mode: str) -> str:
-    return shlex.join([sys.executable, str(BRAIN), mode])
+def higher(*mode: str) -> str:
+    return shlex.join([sys.executable, str(BRAIN), *mode])
 
 
 def test_a_foreign_brain_that_exits_ends_the_run_done(clean_after):
@@ -76,16 +75,26 @@ def test_a_missing_program_is_one_line_and_starts_nothing(clean_after):
     assert not (clean_after / "o" / "summary.json").exists()
 
 
+def start_foreign(out) -> subprocess.Popen:
+    """An endless foreign brain's run, once both brains are driving (a round is done)."""
+    driving = out.with_name(f"{out.name}.driving")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", "--higher", higher("ever", str(driving)),
+         "--duration", "100000", "--out", str(out)], stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, env=ROOT_ENV,
+        # as at a terminal, even if this test runs with SIGINT ignored (a background job)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    wait_until(lambda: driving.exists() or proc.poll() is not None, 120)
+    if proc.poll() is not None or not driving.exists():
+        proc.kill()
+        pytest.fail(f"the brains never drove: {proc.communicate()}")
+    return proc
+
+
 def test_ctrl_c_ends_a_foreign_brains_run_and_keeps_the_outputs(clean_after):
     out = clean_after / "stopped"
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "snarpy", "run", "--higher", higher("ever"), "--duration",
-         "100000", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, env=ROOT_ENV,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    proc = start_foreign(out)
     try:
-        assert wait_until(lambda: any(str(BRAIN) in c for c in processes().values()), 60)
-        time.sleep(2.0)  # both brains are up and driving
         proc.send_signal(signal.SIGINT)
         _, stderr = proc.communicate(timeout=60)
     finally:
@@ -98,14 +107,33 @@ def test_ctrl_c_ends_a_foreign_brains_run_and_keeps_the_outputs(clean_after):
     # clean_after: its helper, the lower brain and the queues are gone too
 
 
-def start_foreign(out) -> subprocess.Popen:
+def test_ctrl_c_before_the_lower_brain_began_is_interrupted_with_a_summary(clean_after):
+    out = clean_after / "early"
     proc = subprocess.Popen(
         [sys.executable, "-m", "snarpy", "run", "--higher", higher("ever"), "--duration",
          "100000", "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, env=ROOT_ENV)
-    assert wait_until(lambda: any(str(BRAIN) in c for c in processes().values()), 60)
-    time.sleep(2.0)
-    return proc
+        text=True, env=ROOT_ENV, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:  # both brains' processes are there, the lower one most likely still importing
+        assert wait_until(lambda: any(c.split()[1:2] == [str(BRAIN)]
+                                      for c in processes().values()), 60)
+        proc.send_signal(signal.SIGINT)
+        printed, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130, stderr
+    lines = stderr.strip().splitlines()
+    if not (out / "summary.json").exists():  # the launcher was still starting the brains
+        assert lines == ["snarpy: interrupted"]
+        return
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ended"] == "interrupted" and summary["agent"] == "foreign_brain"
+    if "sim_seconds" not in summary:  # the lower brain had not begun the run: one line
+        assert printed == ""
+        assert lines == [f"snarpy: interrupted before the run began; wrote {out}/summary.json"]
+        assert not (out / "trajectory.csv").exists()
+    else:  # it had begun, so it wrote the outputs of the run so far
+        assert "ended: interrupted" in printed and (out / "trajectory.csv").is_file()
 
 
 @pytest.mark.parametrize("victim", ["higher", "lower"])

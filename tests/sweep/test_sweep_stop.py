@@ -9,7 +9,6 @@ import pty
 import signal
 import subprocess
 import sys
-import time
 
 from support import wait_until
 from sweep.places import with_prefix
@@ -65,13 +64,15 @@ def test_ctrl_c_stops_the_workers_and_their_runs_and_the_same_command_finishes(p
     terminal, tty = pty.openpty()  # the progress bar is for terminals
     sweep = subprocess.Popen([sys.executable, "-m", "snarpy", *args], cwd=place.path,
                              env=place.env, stdout=subprocess.DEVNULL, stderr=tty,
-                             start_new_session=True)
+                             start_new_session=True,
+                             # as at a terminal, even if this test runs with SIGINT ignored
+                             # (a background job): else the sweep ignores the Ctrl-C too
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     os.close(tty)
     out = place.path / "sweeps" / "avoid"
     try:
         assert wait_until(lambda: len(_lower_brains(place)) == 2, timeout=120), \
-            "two runs never got going"
-        time.sleep(1)
+            "two runs never got going"  # at whatever stage they are, a Ctrl-C stops them
         os.killpg(sweep.pid, signal.SIGINT)  # what Ctrl-C at a terminal does
         assert sweep.wait(timeout=120) == 130
     finally:
