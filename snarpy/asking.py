@@ -56,6 +56,7 @@ def run_asking(
     out = Path(out_dir or Path("runs") / f"{brain_file.stem}-{Path(world).stem}")
     summary_file = out / "summary.json"
     summary_file.unlink(missing_ok=True)
+    out.mkdir(parents=True, exist_ok=True)  # a run stopped before the brain began has a summary
     args = ["--world", str(world), "--robot", robot, "--seed", str(seed), "--out", str(out),
             "--duration", str(duration), "--set", f"q1={q1}", "--set", f"q2={q2}",
             "--set", f"backend={backend}", "--set", f"prefix={prefix}",
