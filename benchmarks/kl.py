@@ -16,6 +16,11 @@ handful of rules) it measures:
 - ``read_10k_lines_s``: reading (parsing, not running) a 10,000-line SNePSLOG file of
   comment runs, blank lines and mixed statements (rules, connectives, queries), which
   must be linear in the file's size (issue 11: runs of comments once made it exponential);
+- ``andor_query_ms``: a query that an ``andor(2,2)`` over n members (n = 5 and 50)
+  answers from n-2 members known false (``m{n}(cK)?`` through
+  ``all(x)(andor(2,2){m1(x),...,m{n}(x)})``, median over fresh constants), and
+  ``andor_growth_5_to_50``, the one over the other: inference counts the members
+  (issue 11), so the cost grows in proportion to n (10 for 10 times the members);
 - ``avoid_cycle_us`` (extra): one believe / ask_bindings / disbelieve-all cycle of the
   paper's avoid loop, the KL's share of one avoid step;
 - ``closure_100_doubly_recursive_s`` (extra): over 100 nodes, with transitivity written
@@ -23,7 +28,9 @@ handful of rules) it measures:
   (about 500,000 derived paths), so it is quadratic by nature.
 
 Targets (issue 3): load 10^5 <= 3 s, rule query <= 5 ms at every size, growth <= 2,
-closure over 1,000 nodes <= 2 s; reading 10^4 lines well under 1 s. ``--json`` prints
+closure over 1,000 nodes <= 2 s; reading 10^4 lines well under 1 s; andor growth from
+5 to 50 members <= 10 (linear; it was 14 when every member's clause counted the others
+on its own). ``--json`` prints
 one JSON object; ``--quick`` skips 10^5 and the doubly recursive closure.
 """
 
@@ -113,6 +120,17 @@ def read_lines_s(lines: int = 10_000) -> float:
     return dt
 
 
+def andor_query_ms(n: int, queries: int = 20) -> float:
+    """Median milliseconds for ``m{n}(cK)?`` answered by ``andor(2,2)`` over ``n``
+    members, ``n - 2`` of them known false for ``cK`` (each query a fresh constant)."""
+    kl = KL()
+    members = ",".join(f"m{i}(x)" for i in range(1, n + 1))
+    kl.tell(f"all(x)(andor(2,2){{{members}}}).")
+    for k in range(queries):
+        kl.tell("".join(f"~m{i}(c{k}). " for i in range(1, n - 1)))
+    return timed_queries(kl, [f"m{n}(c{k})?" for k in range(queries)])
+
+
 def avoid_cycle_us(cycles: int = 20000) -> float:
     """Microseconds for one forget-direction cycle of the paper's avoid loop: believe
     ``shouldgo(d)``, find it with ``ask_bindings(shouldgo(?x))``, disbelieve all four."""
@@ -149,8 +167,11 @@ def main(argv: list[str] | None = None) -> int:
         else None,
         "closure_1000_s": round(closure(1000, doubly=False), 4),
         "read_10k_lines_s": round(read_lines_s(), 4),
+        "andor_query_ms": {str(n): round(andor_query_ms(n), 4) for n in (5, 50)},
         "avoid_cycle_us": round(avoid_cycle_us(), 2),
     }
+    andor = out["andor_query_ms"]
+    out["andor_growth_5_to_50"] = round(andor["50"] / andor["5"], 2)
     if not args.quick:
         out["closure_100_doubly_recursive_s"] = round(closure(100, doubly=True), 3)
     if args.json:

@@ -17,11 +17,13 @@ literals (``P`` or ``~P``), following the manual's rules of inference:
   antecedents prefixed, so ``p => (q or r)`` with ``p`` and ``~q`` gives ``r``.
 
 When a rule has only a few ways to choose its premises (``xor{p,q}``, ``p => q``), each way
-is a Horn clause. Past ``rules.SMALL`` ways (``andor(2,2)`` over 8 members, ``5=>`` over
-10 antecedents) the clause holds a *group*, "any k of these literals", and the agenda
-counts: each literal is a goal, and a counter derives the head when k of them are
-answered. So no premise set is ever left out, and a connective over 50 members costs
-about 50 goals per member, not the subsets of 49.
+is a Horn clause. Past ``rules.SMALL`` premises in all (``andor(2,2)`` over 8 members,
+``5=>`` over 10 antecedents, ``xor`` over 10) the clause holds a *group*, "any k of these
+literals", and the agenda counts: each literal is a goal, and a counter derives the head
+when k of them are answered. So no premise set is ever left out. A connective's clauses
+share its members' literals and, per instance, one tally of which are answered: every
+clause waits on it, so ``andor`` over 50 members costs 100 goals and 100 counters per
+query (time in proportion to n), not 50 times 49 subscriptions.
 
 Queries run on an agenda with tables (like SNePS's active connection graph): each goal
 pattern, up to variable renaming, is expanded once (facts from the belief index, then
@@ -61,7 +63,7 @@ from itertools import combinations
 from snarpy.kl.beliefs import EMPTY, MAX_SUPPORTS, Beliefs, support_of
 from snarpy.kl.introduction import introduce
 from snarpy.kl.matching import has_logical_vars, match, rename, substitute, unify
-from snarpy.kl.rules import Clause, Domain, Rules, is_rule
+from snarpy.kl.rules import Clause, Domain, Members, Rules, is_rule
 from snarpy.kl.terms import AndOr, Entail, Mol, Term, Terms, Thresh
 
 MAX_FORWARD = 100_000  # derivations per forward-inference run
@@ -102,6 +104,8 @@ class Engine:
         self.derived: list[Term] = []
         self.forward_queue: deque | None = None
         self._canon: dict[Term, Term] = {}
+        self._tallies: dict[tuple, _Tally | None] = {}
+        self._started: set[tuple] = set()  # tallies forward inference started
         self.budget = MAX_STEPS
         self.depth = 0  # rule introductions this episode is nested in
         self.truncated = False  # True if the episode ran out of steps
@@ -227,7 +231,7 @@ class Engine:
         if len(cons) == 2:
             self._hit(cons[0], cons[1], a)
             return
-        if len(cons) == 4:
+        if len(cons) == 5:
             self._member(*cons, a)
             return
         cl, k, s, os, pat, sink = cons
@@ -262,32 +266,58 @@ class Engine:
 
     # -- groups: "k of these literals", counted -----------------------------------
     def _count(self, cl: Clause, gi: int, s: dict, os, sink) -> None:
-        """Prove group ``gi`` of ``cl`` (and then the next) under ``s``: every literal
-        becomes a goal and a counter waits for ``k`` of them to be answered, so
-        ``andor(i,j)`` over 50 members costs 49 goals, not the subsets of 49."""
+        """Prove group ``gi`` of ``cl`` (and then the next) under ``s``: a counter waits
+        on the group's tally for ``k`` of its literals to be answered."""
         if gi == len(cl.groups):
             self._produce(cl, s, os, sink)
             return
-        lits, need = cl.groups[gi]
-        if type(lits) is Domain:
-            self._domain(cl, gi, lits, need, s, os, sink)
+        g, need = cl.groups[gi]
+        if type(g) is Domain:
+            self._domain(cl, gi, g, need, s, os, sink)
             return
-        pats = [substitute(self.terms, x, s) for x in lits]
-        if any(has_logical_vars(p) for p in pats):
+        tally = self._tally(g.members, s)
+        if tally is None:
+            pats = [substitute(self.terms, x, s) for x in g.literals]
             self._choose(cl, gi, pats, need, s, os, sink)
             return
-        counter = _Counter(cl, gi, s, os, sink, need)
-        for i, p in enumerate(pats):
-            self._subscribe(p, (counter, i))
+        tally.wait(_Counter(cl, gi, s, os, sink, need, g.skip), self)
 
-    def _hit(self, c: _Counter, i: int, a: Term) -> None:
-        if c.done or i in c.hits or not a.believed:
+    def _key(self, m: Members, s: dict) -> tuple:
+        return (m, *(substitute(self.terms, v, s) for v in m.vars))
+
+    def _tally(self, m: Members, s: dict) -> _Tally | None:
+        """The one tally of ``m``'s literals under ``s`` this episode (every clause of a
+        connective counts on it: ``andor`` over 50 members costs 100 goals, not 50
+        times 49), or None if the literals keep unbound variables."""
+        key = self._key(m, s)
+        tally = self._tallies.get(key, False)
+        if tally is False:
+            pats = [substitute(self.terms, x, s) for x in m.lits]
+            tally = None if any(has_logical_vars(p) for p in pats) else _Tally()
+            self._tallies[key] = tally
+            if tally is not None:
+                for i, p in enumerate(pats):
+                    self._subscribe(p, (tally, i))
+        return tally
+
+    def _start(self, m: Members, s: dict) -> None:
+        """Forward from a member of ``m`` under ``s``: every clause counting on ``m``
+        waits on its tally, once per instance (later members are counted by it)."""
+        key = self._key(m, s)
+        if key in self._started:
             return
-        c.hits[i] = support_of(a)
-        if len(c.hits) >= c.need:
-            c.done = True  # one support is enough: the first k answers give it
-            os = (c.os, frozenset().union(*c.hits.values()))
-            self._count(c.clause, c.group + 1, c.s, os, c.sink)
+        self._started.add(key)
+        for c in m.clauses:
+            if c.rule.believed:
+                self._advance(c, 0, s, support_of(c.rule), None)
+
+    def _hit(self, tally: _Tally, i: int, a: Term) -> None:
+        if i not in tally.hits and a.believed:
+            tally.hit(i, support_of(a), self)
+
+    def _fire(self, c: _Counter, support: frozenset) -> None:
+        """The counter ``c`` has its ``k`` answers: go on to the clause's next group."""
+        self._count(c.clause, c.group + 1, c.s, (c.os, support), c.sink)
 
     def _domain(self, cl: Clause, gi: int, dom: Domain, need: int, s: dict, os,
                 sink) -> None:
@@ -298,19 +328,22 @@ class Engine:
         if any(has_logical_vars(x) for x in xs):
             return  # "the others" of an individual not yet known
         pat = substitute(terms, dom.ants[0], s)
-        self._subscribe(pat, (_Counter(cl, gi, s, os, sink, need), dom, pat, xs))
+        tally = _Tally()
+        tally.wait(_Counter(cl, gi, s, os, sink, need), self)
+        self._subscribe(pat, (tally, dom, pat, xs, s))
 
-    def _member(self, c: _Counter, dom: Domain, pat: Term, xs: tuple, a: Term) -> None:
-        if c.done or not a.believed:
+    def _member(self, tally: _Tally, dom: Domain, pat: Term, xs: tuple, s: dict,
+                a: Term) -> None:
+        if not tally.waiting[tally.need] or not a.believed:
             return
         terms = self.terms
         for b in match(pat, a, {}):
             ys = tuple(substitute(terms, y, b) for y in dom.ys)
             if ys == xs or any(has_logical_vars(y) for y in ys):
                 continue
-            lit = substitute(terms, dom.lit, c.s)
+            lit = substitute(terms, dom.lit, s)
             lit = substitute(terms, lit, dict(zip(dom.ys, ys, strict=True)))
-            self._subscribe(lit, (c, ys))
+            self._subscribe(lit, (tally, ys))
 
     def _choose(self, cl: Clause, gi: int, pats: list, need: int, s: dict, os,
                 sink) -> None:
@@ -350,8 +383,15 @@ class Engine:
             count += 1
             if not t.believed:
                 continue
+            g = self.goals.get(t)
+            if g is not None:  # a table made before t was believed hears of it now
+                self._answer(g, t)
             st = support_of(t)
             for cl, k in self.rules.using(t):
+                if type(cl) is Members:
+                    for s in match(cl.lits[k], t, {}):
+                        self._start(cl, s)
+                    continue
                 if cl.rule is not None and not cl.rule.believed:
                     continue
                 if k >= len(cl.body):  # in a group: prove the whole clause, t counts
@@ -371,15 +411,63 @@ class Engine:
 
 
 class _Counter:
-    """How many literals of one group of one clause instance are answered so far."""
+    """One clause instance waiting for ``need`` answers of one group (all but the
+    member ``skip``)."""
 
-    __slots__ = ("clause", "group", "s", "os", "sink", "need", "hits", "done")
+    __slots__ = ("clause", "group", "s", "os", "sink", "need", "skip")
 
-    def __init__(self, clause: Clause, group: int, s: dict, os, sink, need: int):
+    def __init__(self, clause: Clause, group: int, s: dict, os, sink, need: int,
+                 skip: int = -1):
         self.clause, self.group, self.s, self.os, self.sink = clause, group, s, os, sink
-        self.need = need
-        self.hits: dict[int, frozenset] = {}
-        self.done = False
+        self.need, self.skip = need, skip
+
+
+class _Tally:
+    """Which literals of one ``Members`` instance are answered (each with one support),
+    and the counters waiting on them, by how many they need. A counter is looked at
+    when its count reaches its need (or one more, if its own member was answered), so
+    a connective's tally costs time in proportion to its members and clauses."""
+
+    __slots__ = ("hits", "waiting", "need")
+
+    def __init__(self):
+        self.hits: dict = {}  # member index (a nexists group's: the other's values)
+        self.waiting: dict[int, list[_Counter]] = {}
+        self.need = 0  # the need of the last counter to wait (a nexists group's one)
+
+    def count(self, c: _Counter) -> int:
+        return len(self.hits) - (c.skip in self.hits)
+
+    def wait(self, c: _Counter, engine: Engine) -> None:
+        self.need = c.need
+        if self.count(c) >= c.need:
+            engine._fire(c, self.support(c))
+        else:
+            self.waiting.setdefault(c.need, []).append(c)
+
+    def hit(self, i: int, support: frozenset, engine: Engine) -> None:
+        self.hits[i] = support
+        n = len(self.hits)
+        for need in (n - 1, n):
+            waiting = self.waiting.get(need)
+            if not waiting:
+                continue
+            ready = [c for c in waiting if self.count(c) >= need]
+            if ready:
+                self.waiting[need] = [c for c in waiting if self.count(c) < need]
+                for c in ready:
+                    engine._fire(c, self.support(c))
+
+    def support(self, c: _Counter) -> frozenset:
+        """The union of the first ``need`` answers' supports, ``c``'s own member aside
+        (one support is enough)."""
+        parts = []
+        for i, sup in self.hits.items():
+            if i != c.skip:
+                parts.append(sup)
+                if len(parts) == c.need:
+                    break
+        return frozenset().union(*parts)
 
 
 def _union(chain) -> frozenset:

@@ -24,18 +24,53 @@ from snarpy.kl.terms import (
     negated,
 )
 
-#: A connective whose rule of inference has at most this many ways to choose its
-#: premises compiles to one Horn clause per way; past it, to one clause with a *group*
-#: ("k of these literals"), which inference counts instead of enumerating subsets.
+#: A connective whose rule of inference has at most this many premises in all its ways
+#: to choose them (ways times premises per way) compiles to one Horn clause per way;
+#: past it, to one clause with a *group* ("k of these literals"), which inference counts
+#: instead of enumerating subsets (and whose literals all a connective's clauses share).
 SMALL = 8
+
+
+def _small(ways: int, each: int) -> bool:
+    return ways * max(each, 1) <= SMALL
+
+
+class Members:
+    """The literals one rule's groups count over (a connective's members, or their
+    negations; an entailment's antecedents), built once and shared by all the clauses
+    that count them, so inference keeps one tally per instance, not one per clause.
+    ``clauses`` are those clauses (forward inference starts them from a member);
+    ``vars`` the rule variables in the literals (a tally's key)."""
+
+    __slots__ = ("lits", "clauses", "vars")
+
+    def __init__(self, lits: tuple):
+        self.lits = lits
+        self.clauses: list[Clause] = []
+        self.vars = tuple(dict.fromkeys(v for x in lits for v in x.vars))
+
+
+class Group:
+    """A clause's group: the ``members`` less member ``skip`` (-1: none), of which the
+    clause needs some number (``Clause.groups`` pairs it with that number)."""
+
+    __slots__ = ("members", "skip")
+
+    def __init__(self, members: Members, skip: int = -1):
+        self.members, self.skip = members, skip
+
+    @property
+    def literals(self) -> tuple:
+        lits, k = self.members.lits, self.skip
+        return lits if k < 0 else lits[:k] + lits[k + 1:]
 
 
 class Clause:
     """``head <- body, groups``: compiled from the believed proposition ``rule``.
 
-    Every literal of ``body`` is needed; each group ``(literals, k)`` needs any ``k`` of
-    its literals. ``vars`` are the rule's renamed-apart variables (for UVBR). A clause
-    made for goal introduction has ``rule`` None."""
+    Every literal of ``body`` is needed; each group ``(g, k)`` (a ``Group`` or a
+    ``Domain``) needs any ``k`` of its literals. ``vars`` are the rule's renamed-apart
+    variables (for UVBR). A clause made for goal introduction has ``rule`` None."""
 
     __slots__ = ("head", "body", "rule", "vars", "groups", "_skip")
 
@@ -46,9 +81,10 @@ class Clause:
         self._skip: dict[int, Clause] = {}
 
     def literals(self) -> list[Term]:
-        """The body's literals, then every group's (the order ``literal`` counts in)."""
-        return [*self.body, *(x for lits, _ in self.groups
-                              for x in (lits.literals if type(lits) is Domain else lits))]
+        """The body's literals, then every ``Domain`` group's (the order ``literal``
+        counts in); a ``Group``'s literals are indexed once, by their ``Members``."""
+        return [*self.body, *(x for g, _ in self.groups if type(g) is Domain
+                              for x in g.literals)]
 
     def literal(self, k: int) -> Term:
         """Literal ``k`` of ``literals()``."""
@@ -65,8 +101,8 @@ class Clause:
         return c
 
     def __repr__(self) -> str:
-        groups = "".join(f", {k} of {{{', '.join(map(str, lits))}}}"
-                         for lits, k in self.groups)
+        groups = "".join(f", {k} of {{{', '.join(map(str, g.literals))}}}"
+                         for g, k in self.groups)
         return f"{self.head} <- {', '.join(map(str, self.body))}{groups}"
 
 
@@ -109,7 +145,11 @@ class Compiler:
 
     def _conclude(self, rule, c, body, groups, rvars):
         if type(c) is not Var:
-            self._out.append(Clause(c, body, rule, rvars, groups))
+            cl = Clause(c, body, rule, rvars, groups)
+            self._out.append(cl)
+            for g, _ in groups:
+                if type(g) is Group:
+                    g.members.clauses.append(cl)
         if is_rule(c):
             self._expand(rule, c, body, groups, rvars)
 
@@ -132,8 +172,8 @@ class Compiler:
         elif c is Entail:
             ants = sorted(t.ants, key=str)
             csqs = sorted(t.csqs, key=str)
-            if comb(len(ants), t.need) > SMALL:
-                g = groups + ((tuple(ants), t.need),)
+            if not _small(comb(len(ants), t.need), t.need):
+                g = groups + ((Group(Members(tuple(ants))), t.need),)
                 for q in csqs:
                     self._conclude(rule, q, body, g, rvars)
                 return
@@ -186,13 +226,14 @@ class Compiler:
             pos_need, neg_need = (0, n - lo), (hi, 0)
         else:
             pos_need, neg_need = (lo, n - hi - 1), (lo - 1, n - hi)
+        shared = _members(terms, args)
         for k, x in enumerate(args):
             others = args[:k] + args[k + 1:]
             for (npos, nneg), head in ((pos_need, x), (neg_need, terms.complement(x))):
                 if npos < 0 or nneg < 0 or npos + nneg > n - 1:
                     continue
-                if comb(n - 1, npos) * comb(n - 1 - npos, nneg) > SMALL:
-                    g = groups + _groups(terms, others, npos, nneg)
+                if not _small(comb(n - 1, npos) * comb(n - 1 - npos, nneg), npos + nneg):
+                    g = groups + _groups(shared, npos, nneg, k)
                     self._conclude(rule, head, body, g, rvars)
                     continue
                 for ptrue in combinations(others, npos):
@@ -224,8 +265,9 @@ class Compiler:
         for npos, nneg in families:
             if npos + nneg > n:
                 continue
-            if comb(n, npos) * comb(n - npos, nneg) > SMALL:
-                out.append(Clause(goal, (), None, (), _groups(terms, args, npos, nneg)))
+            if not _small(comb(n, npos) * comb(n - npos, nneg), npos + nneg):
+                groups = _groups(_members(terms, args), npos, nneg)
+                out.append(Clause(goal, (), None, (), groups))
                 continue
             for ptrue in combinations(args, npos):
                 rest = [y for y in args if y not in ptrue]
@@ -249,13 +291,20 @@ class Domain:
         return f"{self.lit} for the others of {', '.join(map(str, self.ants))}"
 
 
-def _groups(terms: Terms, members: list, ntrue: int, nfalse: int) -> tuple:
-    """Groups needing ``ntrue`` of ``members`` true and ``nfalse`` of them false."""
+def _members(terms: Terms, args: list) -> tuple[Members, Members]:
+    """A connective's members, and their negations, each as one shared ``Members``."""
+    return Members(tuple(args)), Members(tuple(terms.complement(y) for y in args))
+
+
+def _groups(shared: tuple[Members, Members], ntrue: int, nfalse: int,
+            skip: int = -1) -> tuple:
+    """Groups needing ``ntrue`` of the members true and ``nfalse`` of them false, all
+    but member ``skip``."""
     out: tuple = ()
     if ntrue:
-        out += ((tuple(members), ntrue),)
+        out += ((Group(shared[0], skip), ntrue),)
     if nfalse:
-        out += ((tuple(terms.complement(y) for y in members), nfalse),)
+        out += ((Group(shared[1], skip), nfalse),)
     return out
 
 
@@ -277,16 +326,23 @@ class Rules:
         if rule._rules is None:
             rule._rules = self.compiler.compile(rule)
         self.active[rule] = None
+        counted: dict[Members, None] = {}
         for cl in rule._rules:
             self.by_head.setdefault(literal_key(cl.head), []).append(cl)
             for k, lit in enumerate(cl.literals()):
                 self.by_body.setdefault(literal_key(lit), []).append((cl, k))
+            counted.update((g.members, None) for g, _ in cl.groups if type(g) is Group)
+        for m in counted:
+            for k, lit in enumerate(m.lits):
+                self.by_body.setdefault(literal_key(lit), []).append((m, k))
 
     def remove(self, rule: Term) -> None:
         if rule not in self.active:
             return
         del self.active[rule]
         gone = set(map(id, rule._rules))
+        gone.update(id(g.members) for cl in rule._rules for g, _ in cl.groups
+                    if type(g) is Group)
         for key, cls in list(self.by_head.items()):
             self.by_head[key] = [c for c in cls if id(c) not in gone]
         for key, uses in list(self.by_body.items()):
@@ -300,7 +356,7 @@ class Rules:
         anyhead = self.by_head.get(None)
         return own + anyhead if anyhead else own
 
-    def using(self, lit: Term) -> list[tuple[Clause, int]]:
+    def using(self, lit: Term) -> list[tuple[Clause | Members, int]]:
         key = literal_key(lit)
         own = self.by_body.get(key, [])
         anybody = self.by_body.get(None)
