@@ -254,7 +254,7 @@ DEFAULT_COMMANDS["unlabeled"] = Command("line", _labels(False), "print replies u
 DEFAULT_COMMANDS["br-mode"] = Command("line", _revision("mode", MODES),
                                       "belief revision: auto, manual (off: report only)")
 DEFAULT_COMMANDS["set-order"] = Command("line", _revision("order", ORDERS),
-                                        "entrenchment: null-order, explicit, source")
+                                        "entrenchment: null-order, explicit, source, fluent")
 DEFAULT_COMMANDS["br-tie-mode"] = Command("line", _revision("tie", TIES),
                                           "entrenchment ties: auto or manual")
 for _name in ("trace", "untrace", "copyright"):

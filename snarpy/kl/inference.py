@@ -338,7 +338,8 @@ class Engine:
             return
         terms = self.terms
         for b in match(pat, a, {}):
-            ys = tuple(substitute(terms, y, b) for y in dom.ys)
+            # the other's variables: bound by s when forward inference started from it
+            ys = tuple(substitute(terms, substitute(terms, y, s), b) for y in dom.ys)
             if ys == xs or any(has_logical_vars(y) for y in ys):
                 continue
             lit = substitute(terms, dom.lit, s)

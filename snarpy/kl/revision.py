@@ -11,9 +11,12 @@ automatic rule does). After each statement, for each contradiction it found:
 1. the *culprit set* is one origin set of P joined with one of ~P (hypotheses all);
 2. the candidates are its least entrenched members under ``set-order``: ``null-order``
    (all equal), ``explicit`` (``IsLessEntrenched(x, y)``: x is less entrenched; ``y`` may
-   be a set), or ``source`` (``HasSource(h, s)`` and ``IsBetterSource(s1, s2)``: h1 is
-   less entrenched than h2 when a source of h2 is better than every source of h1).
-   Hypotheses the order says nothing about are more entrenched than those it ranks;
+   be a set), ``source`` (``HasSource(h, s)`` and ``IsBetterSource(s1, s2)``: h1 is
+   less entrenched than h2 when a source of h2 is better than every source of h1), or
+   ``fluent`` (a hypothesis whose predicate is in ``kl.revision.fluents``, e.g.
+   ``{"Facing"}``, is less entrenched than one whose predicate is not; SNePS sets its
+   ``*fluents*`` in Lisp). Hypotheses the order says nothing about are more entrenched
+   than those it ranks;
 3. one candidate is dropped; a tie (``br-tie-mode``) is broken by asking (``manual``)
    or (``auto``) by keeping the newest hypothesis, then dropping the one fewest
    derivations of P and ~P rest on, then the oldest;
@@ -26,7 +29,7 @@ going is not needed stays. Manual mode first asks, as SNePS does, [a] automatic,
 answers may be typed into the input, one a line (``reply`` statements). The proposition
 the ``believe`` act is believing is never a culprit. ``set-mode-3`` turns revision on
 (auto), as SNePS 2.8's does; ``set-order`` or ``br-tie-mode`` turn it on in SNePS's
-default mode, manual. The ``fluent`` order is not implemented.
+default mode, manual.
 """
 
 from __future__ import annotations
@@ -43,7 +46,7 @@ if TYPE_CHECKING:
     from snarpy.kl.kb import KL
 
 MODES = ("off", "auto", "manual")
-ORDERS = ("null-order", "explicit", "source")
+ORDERS = ("null-order", "explicit", "source", "fluent")
 TIES = ("auto", "manual")
 MAX_ROUNDS = 50  # revisions of one contradiction (each drops at least one hypothesis)
 
@@ -72,6 +75,8 @@ class Revision:
         #: ``decide(contradiction) -> "a" | "c" | "r" | "d"``: manual mode's first answer
         self.decide: Callable[[Contradiction], str] | None = None
         self.answers: list = []  # reply statements still to be asked for (``expect``)
+        #: predicates (functor names, any case) whose propositions are fluents
+        self.fluents: set[str] = set()
         self._kept: list[Term] = []  # hypotheses the agent is believing right now
         self.dropped: list[Term] = []  # every culprit dropped so far, in order
 
@@ -210,6 +215,8 @@ class Revision:
     def _least(self, members: list[Term]) -> list[Term]:
         if self.order == "null-order":
             return members
+        if self.order == "fluent":
+            return [h for h in members if self.is_fluent(h)] or members
         ranked = [h for h in members if self._ranked(h)]
         if not ranked:
             return members
@@ -226,6 +233,13 @@ class Revision:
         return self.kl.beliefs.age(h)
 
     # -- the orders ---------------------------------------------------------------
+    def is_fluent(self, h: Term) -> bool:
+        """True if ``h``'s predicate is one of ``fluents`` (compared in any case, as
+        SNePS reads symbols in upper case)."""
+        functor = getattr(h, "functor", None)
+        name = getattr(functor, "name", None)
+        return isinstance(name, str) and name.lower() in {f.lower() for f in self.fluents}
+
     def _ranked(self, h: Term) -> bool:
         kl = self.kl
         if self.order == "explicit":

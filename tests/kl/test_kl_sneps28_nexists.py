@@ -48,3 +48,14 @@ def test_the_jobs_puzzle_finds_all_eight_jobs():
     kl = KL()
     replies = kl.execute(demo("jobspuzzle.snlog").read_text())
     assert sorted(r.text for r in replies if r.kind == "answer") == JOBS
+
+
+def test_forward_from_one_fluent_makes_the_others_false():
+    kl = KL()
+    kl.tell("Direction({north, south, east, west}).\n"
+            "nexists(_,1,_)(d)(Direction(d): Facing(d)).")
+    derived = kl.tell("Facing(west)!")
+    # SNePS 2.8 (python tests/sneps28.py FILE): ~FACING(SOUTH), ~FACING(EAST) and the
+    # four Direction(...); it leaves out ~FACING(NORTH), which nexists(_,1,_) gives too.
+    assert {"~Facing(south)", "~Facing(east)", "~Facing(north)"} <= set(derived)
+    assert "~Facing(west)" not in derived
