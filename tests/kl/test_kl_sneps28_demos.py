@@ -1,92 +1,20 @@
-"""SNePS 2's own SNePSLOG demos (``$SNEPS_HOME/demo/snepslog``), run here unedited, each
-query's answers compared with SNePS 2.8's. The README's table comes from this test.
-
-``SNEPS28`` holds what SNePS 2.8 answered (SBCL, the vendor snapshot), by demo and the
-query's line, in this KL's spelling and lower case. ``DIFFERENT`` lists the queries where
-this KL answers otherwise, and why (the README says the same).
+"""SNePS 2's own SNePSLOG demos (``$SNEPS_HOME/demo/snepslog``), run here unedited and in
+SNePS 2.8 itself (SBCL, on the core ``snarpy sneps-build`` makes), each query's answers
+compared (``sneps28.compare``). ``DIFFERENT`` lists the queries where this KL answers
+otherwise, and why (the README says the same). The README's table is checked against
+the counts SNePS and this KL give now; ``python tests/sneps28.py`` prints them.
 """
 
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 import pytest
-from sneps28 import QUERY_COMMANDS, demo
+from sneps28 import REFUSED, compare, demo, demos, table
 
+from snarpy.errors import SnarpyError
 from snarpy.kl import KL
-from snarpy.kl.acting import install
-
-SNEPS28 = {
-    "example2.snlog": {5: []},
-    "example5.snlog": {3: []},
-    "socrates.snlog": {7: ["mortal(socrates)"]},
-    "pegasus.snlog": {18: ["has-wings(pegasus)"], 20: ["~flies(tornado)"]},
-    "uvbr.snlog": {
-        18: [
-            "likes(bob,harry)",
-            "likes(bob,joe)",
-            "likes(harry,bob)",
-            "likes(harry,joe)",
-            "likes(joe,bob)",
-            "likes(joe,harry)",
-        ],
-        30: ["should-examine(13rc8-c2)"],
-        47: ["faulty(a2)"],
-        54: ["hates(clyde,jumbo)", "hates(jumbo,clyde)"],
-    },
-    "steamroller.snlog": {91: ["graineatingeater(f,b)"]},
-    "ruleintro.snlog": {
-        9: ["and{adult(),robin()}"],
-        15: ["robin() => animal()"],
-        23: [],
-        32: [],
-        39: ["{robin(),~nestling()} &=> layseggs()"],
-        46: ["{robin(),~nestling()} &=> {animal(),layseggs()}"],
-        62: [],
-        67: [],
-        78: [],
-        81: ["entails(and{adult(betty),robin(betty)},layseggs(betty))"],
-        91: [],
-    },
-    "theorems.snlog": {
-        6: ["andor(1,2){p} => p"],
-        10: [],
-        14: [],
-        18: [],
-        22: [],
-        26: [],
-        30: ["and{p,q} => p"],
-        34: ["and{p,q} => q"],
-        38: [],
-        42: [],
-        46: [],
-        50: [],
-        54: [],
-        58: [],
-        62: ["(p => (q => r)) => (and{p,q} => r)"],
-        66: [],
-        70: [],
-        74: [],
-        78: [],
-        91: [],
-        95: [],
-        99: [],
-    },
-    "meetings.snlog": {75: ["in(w,morning)", "~in(w,afternoon)"]},
-    "sourcedMeetings.snlog": {74: ["in(w,morning)", "~in(w,afternoon)"]},
-    "jobspuzzle.snlog": {
-        78: [
-            "hasjob(pete,actor)",
-            "hasjob(pete,telephoneoperator)",
-            "hasjob(roberta,guard)",
-            "hasjob(roberta,teacher)",
-            "hasjob(steve,nurse)",
-            "hasjob(steve,policeofficer)",
-            "hasjob(thelma,boxer)",
-            "hasjob(thelma,chef)",
-        ]
-    },
-}
 
 _INTRO = "rule introduction: this KL proves it, SNePS 2.8 does not"
 DIFFERENT = {
@@ -95,40 +23,53 @@ DIFFERENT = {
     ("theorems.snlog", 6): "same theorem: SNePS keeps (p or p) as andor(1,2){p}, here or{p}",
     **{("theorems.snlog", n): _INTRO for n in (10, 14, 26, 38, 46, 54, 58, 66, 70, 74)},
 }
-_NORM = KL()
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 
-def norm(answer: str) -> str:
-    bare = re.sub(r"^wff\d+!?:\s*", "", answer.strip().lower())
-    return str(_NORM.parse(bare))
+#: The demos that run in both (every other one is in ``sneps28.REFUSED``)
+COMPARED = ["blackbeard1", "blackbeard2", "blackbeard3", "duck", "example2", "example3",
+            "example4", "example5", "jobspuzzle", "meetings", "pegasus", "ruleintro",
+            "socrates", "sourcedMeetings", "steamroller", "theorems", "uvbr"]
 
 
-def our_answers(name: str) -> dict[int, list[str]]:
-    kl = KL()
-    install(kl)
-    out = {}
-    for st in kl.reader.file(demo(name)):
-        replies = kl.run([st])
-        if (st.kind == "wff" and st.punct in ("?", "??")) or (
-            st.kind == "cmd" and st.command in QUERY_COMMANDS
-        ):
-            out[st.line] = sorted({norm(r.text) for r in replies if r.kind == "answer"})
-    return out
-
-
-@pytest.mark.parametrize("name", sorted(SNEPS28))
+@pytest.mark.parametrize("name", [n + ".snlog" for n in COMPARED])
 def test_each_demo_agrees_with_sneps_except_where_said(name):
-    ours = our_answers(name)
-    assert sorted(ours) == sorted(SNEPS28[name])  # the same queries, found here too
-    for line, expected in SNEPS28[name].items():
-        theirs = sorted(norm(a) for a in expected)
+    for line, (ours, theirs) in compare(name).items():
         if (name, line) in DIFFERENT:
-            assert ours[line] != theirs, f"{name}:{line} agrees now: update DIFFERENT"
+            assert ours != theirs, f"{name}:{line} agrees now: update DIFFERENT"
         else:
-            assert ours[line] == theirs, f"{name}:{line}"
+            assert ours == theirs, f"{name}:{line}"
 
 
-def test_the_demos_without_queries_run():
-    for name in ("example3.snlog", "example4.snlog", "blackbeard1.snlog",
-                 "blackbeard2.snlog", "blackbeard3.snlog", "duck.snlog"):
-        assert our_answers(name) == {}
+def test_every_demo_is_compared_or_refused_with_a_reason():
+    assert sorted(demos()) == sorted([n + ".snlog" for n in COMPARED] + list(REFUSED))
+    for name in demos():
+        if name in REFUSED:
+            with pytest.raises(SnarpyError, match=r"\.snlog:\d+:\d+: "):
+                KL().load(demo(name))  # one line naming file, line and column
+
+
+def _readme_rows() -> list[tuple[list[str], int, int]]:
+    section = README.read_text().split("### Against SNePS 2.8", 1)[1].split("\n## ", 1)[0]
+    rows = []
+    for line in section.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 3 and cells[1].isdigit():
+            names = re.sub(r"\(.*", "", cells[0]).replace(",", " ").split()
+            agreeing = int(cells[2].split()[0]) if cells[2] else 0
+            rows.append(([n + ".snlog" for n in names], int(cells[1]), agreeing))
+    return rows
+
+
+def test_the_readme_table_counts_what_the_demos_give_now():
+    counts = table()
+    rows = _readme_rows()
+    assert sorted(n for names, _, _ in rows for n in names) == sorted(counts)
+    for names, queries, agreeing in rows:
+        assert (queries, agreeing) == (sum(counts[n][0] for n in names),
+                                       sum(counts[n][1] for n in names)), names
+    total = re.search(r"In all, (\d+) queries in (\d+) demos that run in both, (\d+) agreeing",
+                      README.read_text())
+    assert total and tuple(map(int, total.groups())) == (
+        sum(q for q, _ in counts.values()), sum(q > 0 for q, _ in counts.values()),
+        sum(a for _, a in counts.values()))
