@@ -16,8 +16,8 @@ handful of rules) it measures:
 - ``read_10k_lines_s``: reading (parsing, not running) a 10,000-line SNePSLOG file of
   comment runs, blank lines and mixed statements (rules, connectives, queries), which
   must be linear in the file's size (issue 11: runs of comments once made it exponential);
-- ``andor_query_ms``: a query that an ``andor(2,2)`` over n members (n = 5 and 50)
-  answers from n-2 members known false (``m{n}(cK)?`` through
+- ``andor_query_ms``: CPU milliseconds of a query that an ``andor(2,2)`` over n members
+  (n = 5 and 50) answers from n-2 members known false (``m{n}(cK)?`` through
   ``all(x)(andor(2,2){m1(x),...,m{n}(x)})``, median over fresh constants), and
   ``andor_growth_5_to_50``, the one over the other: inference counts the members
   (issue 11), so the cost grows in proportion to n (10 for 10 times the members);
@@ -57,12 +57,12 @@ def kb_text(n: int) -> str:
     return RULES + "".join(facts)
 
 
-def timed_queries(kl: KL, queries: list[str]) -> float:
+def timed_queries(kl: KL, queries: list[str], clock=time.perf_counter) -> float:
     times = []
     for q in queries:
-        t0 = time.perf_counter()
+        t0 = clock()
         answers = kl.ask(q)
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
         assert answers, q
     return statistics.median(times) * 1000
 
@@ -121,14 +121,15 @@ def read_lines_s(lines: int = 10_000) -> float:
 
 
 def andor_query_ms(n: int, queries: int = 20) -> float:
-    """Median milliseconds for ``m{n}(cK)?`` answered by ``andor(2,2)`` over ``n``
-    members, ``n - 2`` of them known false for ``cK`` (each query a fresh constant)."""
+    """Median milliseconds of CPU for ``m{n}(cK)?`` answered by ``andor(2,2)`` over
+    ``n`` members, ``n - 2`` of them known false for ``cK`` (each query a fresh
+    constant). CPU time, so that a loaded machine does not skew the growth."""
     kl = KL()
     members = ",".join(f"m{i}(x)" for i in range(1, n + 1))
     kl.tell(f"all(x)(andor(2,2){{{members}}}).")
     for k in range(queries):
         kl.tell("".join(f"~m{i}(c{k}). " for i in range(1, n - 1)))
-    return timed_queries(kl, [f"m{n}(c{k})?" for k in range(queries)])
+    return timed_queries(kl, [f"m{n}(c{k})?" for k in range(queries)], time.process_time)
 
 
 def avoid_cycle_us(cycles: int = 20000) -> float:

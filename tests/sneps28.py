@@ -104,8 +104,11 @@ _NORM = KL()
 
 def norm(answer: str) -> str:
     """An answer (SNePS's upper case, ``|1|`` escapes, ``WFFn!:`` labels, or ours) in
-    this KL's spelling."""
+    this KL's spelling; a quantifier's variables sorted (SNePS lists them its own way)."""
     bare = re.sub(r"^wff\d+!?:\s*", "", answer.strip().lower()).replace("|", "")
+    bare = re.sub(r"\ball\(([\w, ]+)\)",
+                  lambda m: f"all({','.join(sorted(m.group(1).replace(' ', '').split(',')))})",
+                  bare)
     return str(_NORM.parse(bare))
 
 

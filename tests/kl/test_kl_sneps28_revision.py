@@ -7,7 +7,7 @@ from __future__ import annotations
 import io
 
 import pytest
-from sneps28 import answers, demo
+from sneps28 import answers, demo, norm, sneps_replies
 
 from snarpy.errors import SnarpyError
 from snarpy.kl import KL
@@ -110,28 +110,17 @@ def test_manual_answers_written_in_the_file_as_sneps_reads_them(name, kept, gone
     assert all(kl.believes(p) for p in kept) and not any(kl.believes(p) for p in gone)
 
 
-FINAL = {  # SNePS 2.8's list-asserted-wffs at the end of each demo
-    "blackbeard1.snlog": [
-        "Criminal(Blackbeard)", "Educated(Blackbeard)", "Pirate(Blackbeard)",
-        "and{Criminal(Blackbeard),Pirate(Blackbeard)}",
-        "~all(x)(Criminal(x) => ~Educated(x))", "~all(x)(Pirate(x) => ~Educated(x))"],
-    "blackbeard2.snlog": [
-        "Criminal(Blackbeard)", "Pirate(Blackbeard)", "all(x)(Criminal(x) => ~Educated(x))",
-        "all(x)(Pirate(x) => ~Educated(x))", "and{Criminal(Blackbeard),Pirate(Blackbeard)}",
-        "~Educated(Blackbeard)"],
-    "duck.snlog": [  # the believe act's own proposition is never the culprit
-        "all(x,y)(x(like,y) => Isa(y))", "~Isa(duck)", "~Talk(like,duck)",
-        "~Walk(like,duck)"],
-}
-
-
-@pytest.mark.parametrize("name", sorted(FINAL))
+@pytest.mark.parametrize("name", ["blackbeard1.snlog", "blackbeard2.snlog",
+                                  "blackbeard3.snlog", "duck.snlog"])
 def test_the_revision_demos_end_with_sneps_beliefs(name):
+    # SNePS 2.8 runs the demo here too, reading the manual answers from the file as
+    # this KL does; its last list-asserted-wffs is the expected one.
+    theirs = [w for st, w in sneps_replies(demo(name)) if st == "list-asserted-wffs"][-1]
     kl = KL()
-    install(kl)  # duck performs believe(~Isa(duck))
+    install(kl)  # duck performs believe(~Isa(duck)): its proposition is never the culprit
     kl.execute(demo(name).read_text())
     kl.labels = False
-    assert sorted(kl.tell("list-asserted-wffs")) == FINAL[name]
+    assert sorted(map(norm, kl.tell("list-asserted-wffs"))) == sorted(map(norm, theirs))
 
 
 def test_set_mode_3_revises_automatically_as_in_sneps():
