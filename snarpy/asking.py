@@ -85,6 +85,9 @@ def run_asking(
 
 def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
     """Answer the brain until it says BYE (or dies, or Ctrl-C), then let it end."""
+    # Ctrl-C is a KeyboardInterrupt here even when this process was started with SIGINT
+    # ignored, as a shell starts background jobs (and land.sh its suite): as `snarpy run`.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         reasoner.serve(idle=lambda: not lower.alive())
     except KeyboardInterrupt:
@@ -93,6 +96,8 @@ def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
         lower.proc.send_signal(signal.SIGINT)
         reasoner.bridge.shutdown()
         reasoner.ended = "interrupted"
+    finally:
+        signal.signal(signal.SIGINT, previous)
     try:
         lower.proc.wait(timeout=END_TIMEOUT_S)
     except subprocess.TimeoutExpired:
