@@ -19,6 +19,12 @@ The paper's second architecture runs in the same loop: ``snarpy run --brain Aski
 --reasoner examples/asking/rules.snepslog`` (Avoid in charge, asking the KL each step),
 with the reasoner's round trip per ASK as the brain sees it (``ask_round_trip``: a
 ``Client`` asking a ``snarpy reasoner`` process, both with their mqI helpers).
+
+Start-up, in the same run: ``startup_s`` is the wall time of the whole command
+``snarpy run avoid --duration 1`` (one robot second: both processes, both helpers, the
+outputs), ``import_floor_s`` that of ``python -c "import pybullet, numpy"`` (what any
+simulation in Python pays), each the median of five; ``startup_ratio`` is the first over
+the second.
 """
 
 from __future__ import annotations
@@ -64,6 +70,23 @@ def foreign_brains() -> dict[str, list[str]]:
     if shutil.which("swipl"):
         brains["prolog"] = higher_command(examples / "avoid-prolog" / "avoid.pl")
     return brains
+
+
+def startup(tmp: Path, times: int = 5) -> dict[str, float]:
+    """The 1-robot-second run's wall time against the import floor (medians, seconds)."""
+    snarpy = [sys.executable, "-m", "snarpy", "run", "avoid", "--duration", "1"]
+    floor = [sys.executable, "-c", "import pybullet, numpy"]
+    runs, floors = [], []
+    for i in range(times):  # alternately, so a change in the machine's load hits both
+        for command, walls in ((snarpy + ["--out", str(tmp / f"startup{i}")], runs),
+                               (floor, floors)):
+            began = time.perf_counter()
+            subprocess.run(command, check=True, stdout=subprocess.DEVNULL,
+                           stderr=subprocess.DEVNULL)
+            walls.append(time.perf_counter() - began)
+    run_s, floor_s = statistics.median(runs), statistics.median(floors)
+    return {"startup_s": round(run_s, 3), "import_floor_s": round(floor_s, 3),
+            "startup_ratio": round(run_s / floor_s, 2)}
 
 
 def run_foreign(command: list[str], world: str, duration: float, seed: int, out: Path) -> dict:
@@ -112,6 +135,8 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=300.0, help="simulated seconds")
     parser.add_argument("--repeats", type=int, default=3, help="runs of each, alternating")
     parser.add_argument("--world", default="walls")
+    parser.add_argument("--startup-only", action="store_true",
+                        help="measure only start-up (startup_ratio)")
     args = parser.parse_args()
 
     agent_x, brain_x, asking_x, ratios = [], [], [], []
@@ -120,6 +145,10 @@ def main() -> None:
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
     foreign_last: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
+        starting = startup(Path(tmp))
+        if args.startup_only:
+            print(json.dumps(starting))
+            return
         for i in range(args.repeats):
             for name, command in brains.items():
                 wall, foreign_last[name] = timed(run_foreign, command=command,
@@ -164,7 +193,9 @@ def main() -> None:
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
         "foreign_collisions": {name: s["collisions"] for name, s in foreign_last.items()},
+        **starting,
         "repeats": args.repeats,
+        "load_average_1m": os.getloadavg()[0],  # other work on the machine slows all this
     }
     print(json.dumps(result) if args.json else json.dumps(result, indent=2))
 

@@ -10,7 +10,18 @@
 - ``reasoner_protocol``: the reasoner protocol, for a lower brain that asks a KL.
 """
 
-from snarpy.pml.pmla import load_agent, primaction
-from snarpy.pml.pmlb import ask_distance, basic_move_step, tell_move
 
-__all__ = ["ask_distance", "basic_move_step", "load_agent", "primaction", "tell_move"]
+import importlib
+from typing import Any
+
+# Each name loads its module when first used: the lower brain needs only ``directives``,
+# and importing PMLa (and with it the KL) cost its start-up a tenth of a second.
+_HOMES = {"load_agent": "pmla", "primaction": "pmla", "ask_distance": "pmlb",
+          "basic_move_step": "pmlb", "tell_move": "pmlb"}
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOMES:
+        raise AttributeError(f"module 'snarpy.pml' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"snarpy.pml.{_HOMES[name]}"), name)

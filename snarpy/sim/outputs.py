@@ -72,51 +72,38 @@ def write_trajectory_csv(path: str | Path, trajectory: Trajectory) -> None:
 
 def plot_trajectory(path: str | Path, spec: WorldSpec, trajectory: Trajectory, title: str) -> None:
     """Draw the world from above (each obstacle in its colour; walls grey and boxes orange
-    by default) and the path (start green,
-    end red triangle, each collision a red cross)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Polygon
+    by default) and the path (start green, end red triangle, each collision a red cross),
+    with Pillow (``snarpy.sim.picture``): matplotlib's import would cost every run a second."""
+    from snarpy.sim.picture import COLLISION, DPI, END, PATH, START, Canvas
 
     xmin, xmax, ymin, ymax = spec.bounds()
-    if trajectory.rows:  # an open world: frame the path too
-        xs = [r[1] for r in trajectory.rows]
-        ys = [r[2] for r in trajectory.rows]
+    xs = [r[1] for r in trajectory.rows]
+    ys = [r[2] for r in trajectory.rows]
+    if xs:  # an open world: frame the path too
         xmin, xmax = min(xmin, min(xs) - 0.5), max(xmax, max(xs) + 0.5)
         ymin, ymax = min(ymin, min(ys) - 0.5), max(ymax, max(ys) + 0.5)
     width = 6.0
     height = max(2.5, min(9.0, width * (ymax - ymin) / max(xmax - xmin, 1e-6))) + 0.6
-    fig, ax = plt.subplots(figsize=(width, height), dpi=100)
+    canvas = Canvas((round(width * DPI), round(height * DPI)), (xmin, xmax, ymin, ymax))
     for o in spec.obstacles:
         # uncoloured walls and boxes keep the picture's own grey and orange
-        colour = hex_colour(o.colour) if o.colour else PLOT_DEFAULTS[o.kind]
-        ax.add_patch(Polygon(o.corners(), closed=True, facecolor=colour, edgecolor="#333333",
-                             linewidth=0.5))
+        canvas.polygon(o.corners(), hex_colour(o.colour) if o.colour else PLOT_DEFAULTS[o.kind])
         if o.kind == "box" and not o.name.startswith("box "):
-            ax.text(o.x, o.y, o.name, ha="center", va="center", fontsize=7)
-    if trajectory.rows:
-        xs = [r[1] for r in trajectory.rows]
-        ys = [r[2] for r in trajectory.rows]
-        ax.plot(xs, ys, color="#1f5fbf", linewidth=0.8, alpha=0.85, label="path")
-        ax.plot(xs[0], ys[0], "o", color="#2a9d3a", markersize=7, label="start")
-        heading = math.radians(trajectory.rows[-1][3])
-        ax.plot(xs[-1], ys[-1], marker=(3, 0, math.degrees(heading) - 90), color="#c0392b",
-                markersize=9, linestyle="none", label="end")
+            canvas.text((o.x, o.y), o.name, 7, raw=False)
+    legend = []
+    if xs:
+        canvas.line(list(zip(xs, ys, strict=True)), PATH, 0.8 * 1.4)
+        canvas.marker("dot", (xs[0], ys[0]), START, 9)
+        canvas.marker("triangle", (xs[-1], ys[-1]), END, 11, heading=trajectory.rows[-1][3])
+        legend += [("line", PATH, "path"), ("dot", START, "start"), ("triangle", END, "end")]
+    for point in trajectory.contact_points:
+        canvas.marker("cross", point, COLLISION, 10)
     if trajectory.contact_points:
-        cx, cy = zip(*trajectory.contact_points, strict=True)
-        ax.plot(cx, cy, "x", color="red", markersize=8, mew=2, label="collision")
-    ax.set_xlim(xmin, xmax)
-    ax.set_ylim(ymin, ymax)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(title, fontsize=9)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+        legend.append(("cross", COLLISION, "collision"))
+    canvas.axes("x (m)", "y (m)")
+    canvas.legend(legend)
+    canvas.text((canvas.size[0] / 2, 14), title, 9)
+    canvas.save(path)
 
 
 def write_outputs(
