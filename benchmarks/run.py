@@ -25,6 +25,11 @@ Start-up, in the same run: ``startup_s`` is the wall time of the whole command
 outputs), ``import_floor_s`` that of ``python -c "import pybullet, numpy"`` (what any
 simulation in Python pays), each the median of five; ``startup_ratio`` is the first over
 the second.
+
+``--realtime`` measures instead the avoid agent on the wall clock for ``--duration``
+seconds (300: five minutes), as ``--gui`` runs it: ``realtime_decision_ratio`` is its
+decisions per robot second over the 4 its 0.25 s steps allow (1.0: it never waits for the
+lower brain), and ``realtime_collisions`` what it hit meanwhile.
 """
 
 from __future__ import annotations
@@ -89,6 +94,17 @@ def startup(tmp: Path, times: int = 5) -> dict[str, float]:
             "startup_ratio": round(run_s / floor_s, 2)}
 
 
+def realtime(duration: float, world: str, tmp: Path) -> dict:
+    """The avoid agent on the wall clock: decisions per robot second over 4, collisions."""
+    summary = run_agent("avoid", world=world, duration=duration, seed=0, realtime=True,
+                        out_dir=tmp / "realtime")
+    decisions = summary["primitive_acts"]["decidedirection"]
+    return {"realtime_seconds": summary["sim_seconds"], "realtime_decisions": decisions,
+            "realtime_decision_ratio": round(decisions / summary["sim_seconds"] / 4, 3),
+            "realtime_collisions": summary["collisions"],
+            "load_average_1m": os.getloadavg()[0]}
+
+
 def run_foreign(command: list[str], world: str, duration: float, seed: int, out: Path) -> dict:
     """One two-process run with a foreign higher brain: the lower brain as ``snarpy run``
     starts it, the brain with the bridge in its environment; the summary."""
@@ -135,6 +151,8 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=300.0, help="simulated seconds")
     parser.add_argument("--repeats", type=int, default=3, help="runs of each, alternating")
     parser.add_argument("--world", default="walls")
+    parser.add_argument("--realtime", action="store_true",
+                        help="measure only the realtime agent (realtime_decision_ratio)")
     parser.add_argument("--startup-only", action="store_true",
                         help="measure only start-up (startup_ratio)")
     args = parser.parse_args()
@@ -145,6 +163,9 @@ def main() -> None:
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
     foreign_last: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
+        if args.realtime:
+            print(json.dumps(realtime(args.duration, args.world, Path(tmp))))
+            return
         starting = startup(Path(tmp))
         if args.startup_only:
             print(json.dumps(starting))

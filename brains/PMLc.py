@@ -1,5 +1,9 @@
-"""PMLc: the paper's lower-brain brain. Each step, if robotipc has a message, process one
-directive from the higher brain (PMLb) and act on the robot.
+"""PMLc: the paper's lower-brain brain. Each step, while robotipc has a message, process
+a directive from the higher brain (PMLb) and act on the robot.
+
+The paper's ``if query(): processDirective()`` is taken as "while": every directive already
+waiting is answered in the step (one a step made each avoid step cost five ticks in
+realtime), until a SLEEP lets the world move.
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -18,8 +22,11 @@ class PMLc(Brain):
         self.robotipc = d.Endpoint(self.options, finish=self.finish)
 
     def step(self):
-        if self.robotipc.query():
+        while not self.finished and self.robotipc.query():
+            was_sleeping = self.clock.sleeping
             self.processDirective()
+            if self.clock.sleeping and not was_sleeping:
+                break  # time passes first: what comes next is answered when it has
 
     def processDirective(self):
         match self.robotipc.receive():
@@ -45,7 +52,7 @@ class PMLc(Brain):
 
     def wait(self, timeout):
         if not self.finished:
-            self.robotipc.wait(timeout)
+            self.robotipc.wait(timeout, frozen=self.clock.gated)
 
     def teardown(self):
         if self.robotipc is not None:

@@ -299,10 +299,10 @@ class Endpoint:
         """Refuse the directive just received: ``ERROR <what>``."""
         self.send(f"{ERROR} {what}")
 
-    def wait(self, timeout: float) -> None:
+    def wait(self, timeout: float, frozen: bool = True) -> None:
         """Block up to ``timeout`` seconds until a directive is waiting (it stays on the
-        bridge for ``receive``); end the run if the peer has gone or has been silent
-        longer than ``idle_timeout``."""
+        bridge for ``receive``); end the run if the peer has gone or, while the world is
+        ``frozen``, has been silent longer than ``idle_timeout``."""
         try:
             if self.bridge.query(timeout):
                 return
@@ -310,7 +310,7 @@ class Endpoint:
             self.finish("peer gone")
             return
         silent = time.monotonic() - self.last_heard
-        if self.idle_timeout is not None and silent > self.idle_timeout:
+        if frozen and self.idle_timeout is not None and silent > self.idle_timeout:
             self.finish("idle timeout")
 
     def close(self) -> None:

@@ -40,6 +40,9 @@ class Brain:
     ``gates_time``: a brain that sets it (PMLc) owns simulated time in lockstep mode: the
     world moves only while it sleeps through ``self.clock.sleep``; between sleeps the
     runner calls ``step()`` as fast as it returns, and ``wait()`` when there is nothing to do.
+    In realtime mode such a brain is also stepped between ticks, whenever the world waits
+    for the wall clock (after ``wait()`` up to the time of the next physics step), so it
+    answers its peer at once; what it reads then are the current tick's readings.
     """
 
     gates_time = False
@@ -61,7 +64,8 @@ class Brain:
 
     def wait(self, timeout: float) -> None:
         """Block up to ``timeout`` wall seconds until ``step()`` may have work
-        (time-gating brains only; called while simulated time is frozen)."""
+        (time-gating brains only; called while simulated time is frozen, or in realtime
+        until the next physics step is due)."""
 
     def finish(self, reason: str = "brain") -> None:
         """Ask the runner to end the run after this step; ``reason`` is the summary's

@@ -77,12 +77,18 @@ class Clock:
         self.steps += 1
         self._check_wake()
 
+    def ahead(self) -> float:
+        """Wall seconds (0 to 0.05) until the next physics step is due in realtime mode
+        (0 in lockstep): how long the runner may wait for something else meanwhile."""
+        if self.mode != "realtime":
+            return 0.0
+        return max(0.0, min(self.time - self.wall, 0.05))
+
     def pace(self) -> None:
         """In realtime mode, wait until the wall clock reaches the next step."""
-        if self.mode == "realtime":
-            ahead = self.time - self.wall
-            if ahead > 0:
-                time.sleep(min(ahead, 0.05))
+        ahead = self.ahead()
+        if ahead > 0:
+            time.sleep(ahead)
 
     def _check_wake(self) -> None:
         if self._wake_step is not None and self.steps >= self._wake_step:

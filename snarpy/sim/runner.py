@@ -160,6 +160,9 @@ def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Traject
             elif clock.gated:
                 mind.wait(0.5)  # time is frozen until the brain sleeps: let it think
                 mind.step()
+            elif mind.gates_time:  # realtime: answer its peer while the world waits
+                mind.wait(clock.ahead())
+                mind.step()
             else:
                 clock.pace()
         if mind.finished is None:

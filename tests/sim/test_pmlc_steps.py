@@ -1,0 +1,83 @@
+"""PMLc's step answers every directive already waiting (the paper's "if query()" taken as
+"while"), up to a SLEEP; in realtime the runner steps it between ticks too, so a higher
+brain's questions never wait for the next tick."""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+
+from snarpy.sim import Brain, load_brain, run_brain
+from snarpy.sim.clock import Clock
+
+
+class Pipelining:
+    """A higher brain that has sent everything at once (it never waits for a reply)."""
+
+    def __init__(self, messages: list[str]) -> None:
+        self.waiting, self.replies = deque(messages), []
+
+    def query(self, timeout: float | None = None) -> bool:
+        return bool(self.waiting)
+
+    def receive(self, timeout: float | None = None) -> str:
+        return self.waiting.popleft()
+
+    def send(self, message: str) -> None:
+        self.replies.append(message)
+
+    def shutdown(self) -> None:
+        pass
+
+
+def test_one_step_answers_all_that_waits_up_to_a_sleep(sim):
+    s = sim("walls")
+    clock = Clock(s.world.time_step, "lockstep", gated=True)
+    higher = Pipelining(["DISTANCEQ", "front", "DISTANCEQ", "left-front",
+                         "DISTANCEQ", "right-front", "MOVE", "0.5", "0", "SLEEP", "0.25",
+                         "POSEQ"])
+    pmlc = load_brain("PMLc")(s.robot, clock, s.world, {"bridge": higher})
+    pmlc.setup()
+    pmlc.step()
+    # the three questions answered with this tick's readings, the move made, asleep ...
+    expected = [min(sensor.distance() for sensor in s.robot.range[group])
+                for group in ("front", "left-front", "right-front")]
+    assert [float(r) for r in higher.replies] == expected
+    assert s.robot.translate == 0.5 and clock.sleeping
+    # ... and what came after the SLEEP waits for the world to move
+    assert list(higher.waiting) == ["POSEQ"]
+    assert pmlc.report()["directives"] == {"DISTANCEQ": 3, "MOVE": 1, "SLEEP": 1}
+
+
+class Counting(Brain):
+    """Gates time as PMLc does; counts its steps."""
+
+    gates_time = True
+
+    def setup(self) -> None:
+        self.steps: list[int] = []
+
+    def step(self) -> None:
+        self.steps.append(self.clock.steps)
+
+    def wait(self, timeout: float) -> None:
+        time.sleep(timeout)  # nobody to hear from: wait as long as allowed
+
+    def report(self) -> dict:
+        return {"steps": self.steps}
+
+
+def test_in_realtime_a_time_gating_brain_is_stepped_between_ticks_too():
+    summary = run_brain(Counting, world="empty", duration=0.5, realtime=True)
+    steps = summary["steps"]  # the physics step count at each call (2 a tick here)
+    assert [s for s in steps if s % 2 == 0][:1] == [0] and len(set(steps)) >= 5
+    # stepped while the world waited for the wall clock, not only as each tick began
+    assert [s for s in steps if s % 2]
+
+
+def test_in_lockstep_a_brain_that_does_not_gate_time_is_stepped_once_a_tick():
+    class Plain(Counting):
+        gates_time = False
+
+    summary = run_brain(Plain, world="empty", duration=0.5)
+    assert summary["steps"] == [0, 2, 4, 6, 8]
