@@ -145,7 +145,7 @@ def ask_round_trip(asks: int = 2000) -> dict:
     return {"asks": asks, "us_per_ask": round(1e6 * statistics.median(batches), 1)}
 
 
-def main() -> None:
+def arguments() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print only the JSON figures")
     parser.add_argument("--duration", type=float, default=300.0, help="simulated seconds")
@@ -155,13 +155,11 @@ def main() -> None:
                         help="measure only the realtime agent (realtime_decision_ratio)")
     parser.add_argument("--startup-only", action="store_true",
                         help="measure only start-up (startup_ratio)")
-    args = parser.parse_args()
+    return parser.parse_args()
 
-    agent_x, brain_x, asking_x, ratios = [], [], [], []
-    agent_last = brain_last = asking_last = None
-    brains = foreign_brains()
-    foreign_x: dict[str, list[float]] = {name: [] for name in brains}
-    foreign_last: dict[str, dict] = {}
+
+def main() -> None:
+    args = arguments()
     with tempfile.TemporaryDirectory() as tmp:
         if args.realtime:
             print(json.dumps(realtime(args.duration, args.world, Path(tmp))))
@@ -170,25 +168,36 @@ def main() -> None:
         if args.startup_only:
             print(json.dumps(starting))
             return
-        for i in range(args.repeats):
-            for name, command in brains.items():
-                wall, foreign_last[name] = timed(run_foreign, command=command,
-                                                 world=args.world, duration=args.duration,
-                                                 seed=i, out=Path(tmp) / f"{name}{i}")
-                foreign_x[name].append(foreign_last[name]["sim_seconds"] / wall)
-            wall_a, agent_last = timed(run_agent, agent="avoid", world=args.world,
-                                       duration=args.duration, seed=i,
-                                       out_dir=Path(tmp) / f"agent{i}")
-            wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
-                                       duration=args.duration, seed=i)
-            wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
-                                        world=args.world, duration=args.duration, seed=i,
-                                        out_dir=Path(tmp) / f"asking{i}")
-            asking_x.append(asking_last["sim_seconds"] / wall_c)
-            agent_x.append(agent_last["sim_seconds"] / wall_a)
-            brain_x.append(brain_last["sim_seconds"] / wall_b)
-            ratios.append(agent_x[-1] / brain_x[-1])
-    result = {
+        result = {**speeds(args, Path(tmp)), **starting, "repeats": args.repeats,
+                  "load_average_1m": os.getloadavg()[0]}  # other work slows all this
+    print(json.dumps(result) if args.json else json.dumps(result, indent=2))
+
+
+def speeds(args: argparse.Namespace, tmp: Path) -> dict:
+    """The agent, the brain, the asking brain and the foreign brains, alternately."""
+    agent_x, brain_x, asking_x, ratios = [], [], [], []
+    agent_last = brain_last = asking_last = None
+    brains = foreign_brains()
+    foreign_x: dict[str, list[float]] = {name: [] for name in brains}
+    foreign_last: dict[str, dict] = {}
+    for i in range(args.repeats):
+        for name, command in brains.items():
+            wall, foreign_last[name] = timed(run_foreign, command=command,
+                                             world=args.world, duration=args.duration,
+                                             seed=i, out=tmp / f"{name}{i}")
+            foreign_x[name].append(foreign_last[name]["sim_seconds"] / wall)
+        wall_a, agent_last = timed(run_agent, agent="avoid", world=args.world,
+                                   duration=args.duration, seed=i, out_dir=tmp / f"agent{i}")
+        wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
+                                   duration=args.duration, seed=i)
+        wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
+                                    world=args.world, duration=args.duration, seed=i,
+                                    out_dir=tmp / f"asking{i}")
+        asking_x.append(asking_last["sim_seconds"] / wall_c)
+        agent_x.append(agent_last["sim_seconds"] / wall_a)
+        brain_x.append(brain_last["sim_seconds"] / wall_b)
+        ratios.append(agent_x[-1] / brain_x[-1])
+    return {
         "world": args.world,
         "sim_seconds": args.duration,
         "two_process_agent": {
@@ -214,11 +223,7 @@ def main() -> None:
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
         "foreign_collisions": {name: s["collisions"] for name, s in foreign_last.items()},
-        **starting,
-        "repeats": args.repeats,
-        "load_average_1m": os.getloadavg()[0],  # other work on the machine slows all this
     }
-    print(json.dumps(result) if args.json else json.dumps(result, indent=2))
 
 
 if __name__ == "__main__":
