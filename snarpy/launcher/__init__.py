@@ -11,8 +11,9 @@ one of two kinds behind one small interface (``HigherBrain``):
   ``SNARPY_Q2``, ``SNARPY_PREFIX``, ``SNARPY_SEED``: see ``snarpy.launcher.higher``).
 
 A run is three steps: ``start`` (everything checked first, then the lower brain, then the
-higher brain), ``perform`` (the higher brain does its work until it is done, the lower
-brain reaches ``--duration``, Ctrl-C or SIGTERM, or something fails) and ``finish`` (the
+higher brain; the lower brain loads, gated, while the higher brain loads), ``perform``
+(the higher brain does its work until it is done, the lower brain reaches
+``--duration``, Ctrl-C or SIGTERM, or something fails) and ``finish`` (the
 lower brain writes its outputs; the summary gets the higher brain's part). However a run
 ends, both processes, both helpers and both queues are gone afterwards, the out dir holds
 the outputs of this run only (the previous run's are removed when this one starts), and
@@ -72,9 +73,12 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None) -> di
     with Signals() as signals:
         lower = None
         try:
-            brain.prepare(run)  # a bad agent costs no process
+            # the lower brain loads while the higher brain does; it waits, gated, until
+            # released, so a bad agent costs nothing (it is called off, having done nothing)
+            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=True)
+            brain.prepare(run)
             wall_start = time.monotonic()
-            lower = start(brain, run, signals)
+            start(brain, run, signals, lower)
             outcome = perform(brain, run, lower, signals, progress)
             signals.quiet = True  # a second Ctrl-C must not cut the outputs short
             summary = finish(brain, run, lower, outcome, wall_start)
@@ -91,19 +95,13 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None) -> di
     return summary
 
 
-def start(brain: HigherBrain, run: Run, signals: Signals) -> LowerBrain:
-    """Start the lower brain, then the higher brain; return the lower brain."""
+def start(brain: HigherBrain, run: Run, signals: Signals, lower: LowerBrain) -> None:
+    """Release the (gated) lower brain, then start the higher brain."""
     signals.check()
     run.clear_outputs()
-    lower = LowerBrain(run.lower_args(brain.lower_duration(run)))
-    try:
-        brain.start(run, lower, signals.check)
-        signals.check()
-    except BaseException:
-        lower.stop(timeout=5)
-        lower.close()
-        raise
-    return lower
+    lower.release()
+    brain.start(run, lower, signals.check)
+    signals.check()
 
 
 def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,

@@ -40,16 +40,36 @@ def child_preexec(launcher: int) -> Callable[[], None]:
 
 
 class LowerBrain:
-    """Process B: the PMLc brain in the simulator, started and stopped by the launcher."""
+    """Process B: the PMLc brain in the simulator, started and stopped by the launcher.
 
-    def __init__(self, args: list[str], brain: str = "PMLc") -> None:
+    ``gated``: it loads (Python, pybullet, the world) and then waits, having opened no
+    bridge and written nothing, until ``release()`` lets it go on or ``close()`` calls it
+    off; so its start-up overlaps the higher brain's loading, and a higher brain that
+    fails to load still costs nothing.
+    """
+
+    def __init__(self, args: list[str], brain: str = "PMLc", gated: bool = False) -> None:
         self.stderr = tempfile.TemporaryFile()
+        self.gated = gated
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "snarpy.sim", brain, *args],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self.stderr,
+            [sys.executable, "-m", "snarpy.sim", brain, *args,
+             *(["--set", "gate=stdin"] if gated else [])],
+            stdin=subprocess.PIPE if gated else subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=self.stderr,
             process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written
             preexec_fn=child_preexec(os.getpid()),
         )
+
+    def release(self) -> None:
+        """Let a gated lower brain open its bridge and run (it may have died meanwhile:
+        the handshake then says why)."""
+        if self.gated:
+            self.gated = False
+            try:
+                self.proc.stdin.write(b"go\n")
+                self.proc.stdin.close()
+            except OSError:
+                pass
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -70,8 +90,11 @@ class LowerBrain:
             return False
 
     def stop(self, sig: int = signal.SIGTERM, timeout: float = END_TIMEOUT_S) -> None:
-        """Ask it to stop (SIGINT lets it write its outputs), then make sure it has."""
-        if self.alive():
+        """Ask it to stop (SIGINT lets it write its outputs), then make sure it has; one
+        still gated is called off, and writes nothing."""
+        if self.gated:
+            self.close()
+        elif self.alive():
             self.proc.send_signal(sig)
             try:
                 self.proc.wait(timeout=timeout)
@@ -80,7 +103,10 @@ class LowerBrain:
                 self.proc.wait()
 
     def close(self) -> None:
+        """Make sure it has gone (a gated one still waiting has nothing to lose: kill it)."""
         if self.alive():
             self.proc.kill()
             self.proc.wait()
+        if self.proc.stdin is not None and not self.proc.stdin.closed:
+            self.proc.stdin.close()
         self.stderr.close()

@@ -229,7 +229,10 @@ class Endpoint:
     $SNARPY_PREFIX, else snarpy); idle_timeout (wall seconds without a directive, while
     the world is frozen, before ending the run; default: wait as long as the peer lives);
     agent (the higher brain's name, for the summary); bridge (an open bridge to use
-    instead, for tests). ``finish(reason)`` ends the run: "peer gone", "idle timeout".
+    instead, for tests); gate (``stdin``: before opening the bridge, wait for the line
+    ``go`` on standard input, and end the process quietly, with no outputs, on anything
+    else: how a launcher lets the lower brain load while the higher brain loads).
+    ``finish(reason)`` ends the run: "peer gone", "idle timeout".
     """
 
     def __init__(self, options: Mapping[str, Any], finish: Callable[[str], None]) -> None:
@@ -240,6 +243,8 @@ class Endpoint:
         self.last_heard = time.monotonic()
         self.bridge = options.get("bridge")
         self.owns_bridge = self.bridge is None
+        if options.get("gate") == "stdin":
+            _wait_for_go()
         if self.owns_bridge:
             q1 = _option(options, "q1", int, 500, "a queue number")
             q2 = _option(options, "q2", int, 501, "a queue number")
@@ -324,6 +329,17 @@ class Endpoint:
         if self.agent is not None:
             report["agent"] = self.agent
         return report
+
+
+def _wait_for_go() -> None:
+    """Block until the launcher says ``go``; a run it calls off (end of input, a stop
+    signal) ends this process here, having opened nothing and written nothing."""
+    try:
+        said = sys.stdin.readline().strip()
+    except KeyboardInterrupt:
+        said = ""
+    if said != "go":
+        raise SystemExit(0)
 
 
 def _option(options: Mapping[str, Any], key: str, kind: type, default: Any, what: str) -> Any:

@@ -195,3 +195,54 @@ def test_a_stop_during_start_up_is_one_line_and_leaves_nothing(clean_after, sig,
         assert stderr.strip().splitlines() == ["snarpy: interrupted"]
     else:  # it had just started performing: an ordinary interrupted run
         assert "ended: interrupted" in stdout
+
+
+def test_the_lower_brain_loads_while_the_agent_does_and_waits_unconnected(clean_after):
+    """Start-up overlaps: process B is started before the agent's PMLa module is read,
+    and until the agent has loaded it has started no helper (so it made no queue)."""
+    out = clean_after / "out"
+    agent = clean_after / "watcher.snepslog"
+    agent.write_text("ActPlan(look, snsequence(glance, glance)).\n")
+    seen = clean_after / "seen.json"
+    (clean_after / "watcher.py").write_text(
+        "import json, os, time\n"
+        "from snarpy.pml import primaction\n"
+        "from snarpy.pml.pmlb import ask_distance\n\n"
+        "def _lower():\n"
+        "    for pid in filter(str.isdigit, os.listdir('/proc')):\n"
+        "        try:\n"
+        "            cmd = open(f'/proc/{pid}/cmdline', 'rb').read().replace(b'\\0', b' ')\n"
+        "        except OSError:\n"
+        "            continue\n"
+        f"        if b'snarpy.sim PMLc' in cmd and {str(out)!r}.encode() in cmd:\n"
+        "            return int(pid)\n\n"
+        "def _children(pid):\n"
+        "    found = []\n"
+        "    for child in filter(str.isdigit, os.listdir('/proc')):\n"
+        "        try:\n"
+        "            stat = open(f'/proc/{child}/stat').read().rsplit(')', 1)[1].split()\n"
+        "        except OSError:\n"
+        "            continue\n"
+        "        if int(stat[1]) == pid:\n"
+        "            found.append(child)\n"
+        "    return found\n\n"
+        "lower = None\n"
+        "for _ in range(300):\n"
+        "    lower = _lower()\n"
+        "    if lower:\n"
+        "        break\n"
+        "    time.sleep(0.05)\n"
+        "time.sleep(1.0)  # long enough for B to load and, were it not gated, start its helper\n"
+        f"open({str(seen)!r}, 'w').write(json.dumps(\n"
+        "    {'lower': lower, 'helpers': len(_children(lower)) if lower else None}))\n\n"
+        "@primaction\n"
+        "def glance(kl):\n"
+        "    ask_distance('front')\n"
+    )
+    result = snarpy("run", str(agent), "--act", "look", "--world", "empty", "--out", str(out),
+                    "--json")
+    assert result.returncode == 0, result.stderr
+    while_loading = json.loads(seen.read_text())
+    assert while_loading["lower"] is not None  # B was there while the agent loaded ...
+    assert while_loading["helpers"] == 0  # ... and had started nothing
+    assert json.loads(result.stdout)["primitive_acts"] == {"glance": 2}
