@@ -9,6 +9,9 @@ Measures, in one run on this machine:
   physics_x_real_time  the same world and robot driving in circles, physics steps only
   avoid_x_cpu_time     the same per second of this process's CPU time (less sensitive to
                        other work on the machine)
+  avoid_to_physics     each Avoid run's speed over that of physics alone run just after it
+                       (the median): the share of a tick's time that is physics (1.0:
+                       sensing and the brain would cost nothing)
   sensing_tick_us      one sensing tick: all 16 sonars, one rayTestBatch (median, in µs)
   camera_frame_ms      one camera frame: the Pioneer's 64 x 48 TinyRenderer image in
                        `colours`, segmented and classified (median, in ms)
@@ -37,6 +40,8 @@ import time
 
 
 def avoid_runs(seconds: float) -> list[dict]:
+    """Three Avoid runs, each followed by physics alone for as long (``physics_x``): the
+    machine's load changes less within a pair than over the whole benchmark."""
     from snarpy.sim import run_brain
 
     runs = []
@@ -44,6 +49,7 @@ def avoid_runs(seconds: float) -> list[dict]:
         cpu = time.process_time()
         summary = run_brain("Avoid", world="walls", duration=seconds, seed=seed)
         summary["x_cpu_time"] = seconds / (time.process_time() - cpu)
+        summary["physics_x"] = physics_alone(min(seconds, 120.0))
         runs.append(summary)
     return runs
 
@@ -194,33 +200,42 @@ def main() -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--seconds", type=float, default=300.0,
                         help="simulated seconds per Avoid run (300)")
+    parser.add_argument("--avoid-only", action="store_true",
+                        help="only the Avoid brain against physics alone (avoid_to_physics)")
     args = parser.parse_args()
-    runs = avoid_runs(args.seconds)
-    result = {
-        "avoid_x_real_time": round(statistics.median(r["x_real_time"] for r in runs), 1),
-        # per second of this process's CPU: what the wall figure is on an idle machine
-        "avoid_x_cpu_time": round(statistics.median(r["x_cpu_time"] for r in runs), 1),
-        "physics_x_real_time": round(physics_alone(min(args.seconds, 120.0)), 1),
-        "sensing_tick_us": round(sensing_tick_us(), 1),
-        **camera_costs(),
-        **agent_speeds(),
-        "aitk_x_real_time": None,
-        "avoid_collisions": sum(r["collisions"] for r in runs),
-        "avoid_distance_m": [r["distance_m"] for r in runs],
-        "sim_seconds_per_run": args.seconds,
-        "python": platform.python_version(),
-    }
-    aitk = aitk_avoid(min(args.seconds, 120.0))
-    if aitk is not None:
-        result["aitk_x_real_time"] = round(aitk["x_real_time"], 1)
-        result["aitk_distance_m"] = round(aitk["distance_m"], 1)
-        result["aitk_sim_seconds"] = min(args.seconds, 120.0)
+    result = measure(args.seconds, args.avoid_only)
     result["load_average_1m"] = os.getloadavg()[0]  # other work on the machine slows all this
     if args.json:
         print(json.dumps(result))
     else:
         for key, value in result.items():
             print(f"{key:22} {value}")
+
+
+def measure(seconds: float, avoid_only: bool) -> dict:
+    runs = avoid_runs(seconds)
+    result = {
+        "avoid_x_real_time": round(statistics.median(r["x_real_time"] for r in runs), 1),
+        # per second of this process's CPU: what the wall figure is on an idle machine
+        "avoid_x_cpu_time": round(statistics.median(r["x_cpu_time"] for r in runs), 1),
+        "physics_x_real_time": round(statistics.median(r["physics_x"] for r in runs), 1),
+        "avoid_to_physics": round(statistics.median(r["x_real_time"] / r["physics_x"]
+                                                    for r in runs), 3),
+        "sensing_tick_us": round(sensing_tick_us(), 1),
+        "avoid_collisions": sum(r["collisions"] for r in runs),
+        "avoid_distance_m": [r["distance_m"] for r in runs],
+        "sim_seconds_per_run": seconds,
+        "python": platform.python_version(),
+    }
+    if avoid_only:
+        return result
+    result.update(**camera_costs(), **agent_speeds(), aitk_x_real_time=None)
+    aitk = aitk_avoid(min(seconds, 120.0))
+    if aitk is not None:
+        result["aitk_x_real_time"] = round(aitk["x_real_time"], 1)
+        result["aitk_distance_m"] = round(aitk["distance_m"], 1)
+        result["aitk_sim_seconds"] = min(seconds, 120.0)
+    return result
 
 
 if __name__ == "__main__":

@@ -2,8 +2,9 @@
 a directive from the higher brain (PMLb) and act on the robot.
 
 The paper's ``if query(): processDirective()`` is taken as "while": every directive already
-waiting is answered in the step (one a step made each avoid step cost five ticks in
-realtime), until a SLEEP lets the world move.
+waiting is answered before the world moves on (one a step made each avoid step cost five
+ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanwhile and
+the runner steps again at once, so there a step answers one and the runner the rest.
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -27,6 +28,9 @@ class PMLc(Brain):
             self.processDirective()
             if self.clock.sleeping and not was_sleeping:
                 break  # time passes first: what comes next is answered when it has
+            if self.clock.gated:
+                break  # lockstep: the world stays frozen and the runner steps again at
+                # once, after waiting for the next directive (one query fewer each)
 
     def processDirective(self):
         match self.robotipc.receive():

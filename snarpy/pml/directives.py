@@ -239,6 +239,7 @@ class Endpoint:
         self.finish = finish
         self.agent = options.get("agent")
         self.directives: Counter[str] = Counter()
+        self.waiting = False  # wait() saw a directive that has not been received yet
         self.idle_timeout = _option(options, "idle_timeout", float, None, "seconds")
         self.last_heard = time.monotonic()
         self.bridge = options.get("bridge")
@@ -256,7 +257,10 @@ class Endpoint:
                       f"and /{prefix}.{q2}", file=sys.stderr)
 
     def query(self) -> bool:
-        """Whether a directive is waiting (False once the peer has gone: the run ends)."""
+        """Whether a directive is waiting (False once the peer has gone: the run ends).
+        After ``wait`` saw one, that is known without asking the bridge again."""
+        if self.waiting:
+            return True
         try:
             return self.bridge.query()
         except robotipc.PeerGone:
@@ -281,6 +285,7 @@ class Endpoint:
 
     def _next(self) -> str:
         self.last_heard = time.monotonic()
+        self.waiting = False
         return self.bridge.receive()
 
     def send(self, reply: object) -> None:
@@ -310,6 +315,7 @@ class Endpoint:
         ``frozen``, has been silent longer than ``idle_timeout``."""
         try:
             if self.bridge.query(timeout):
+                self.waiting = True  # a round trip to the helper that query need not repeat
                 return
         except robotipc.PeerGone:
             self.finish("peer gone")

@@ -1,6 +1,8 @@
 """PMLc's step answers every directive already waiting (the paper's "if query()" taken as
 "while"), up to a SLEEP; in realtime the runner steps it between ticks too, so a higher
-brain's questions never wait for the next tick."""
+brain's questions never wait for the next tick. (In lockstep a step answers one and the
+runner steps again at once while the world is frozen; the seeded reference trajectories
+in tests/run/test_reference.py hold that to what it was.)"""
 
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ class Pipelining:
 
 def test_one_step_answers_all_that_waits_up_to_a_sleep(sim):
     s = sim("walls")
-    clock = Clock(s.world.time_step, "lockstep", gated=True)
+    clock = Clock(s.world.time_step, "realtime", gated=True)
     higher = Pipelining(["DISTANCEQ", "front", "DISTANCEQ", "left-front",
                          "DISTANCEQ", "right-front", "MOVE", "0.5", "0", "SLEEP", "0.25",
                          "POSEQ"])
