@@ -156,9 +156,10 @@ def add_brain(sub: argparse._SubParsersAction) -> None:
 
         return command.run_from_args(args)
 
-    from snarpy.sim.command import add_arguments
+    if _builds(sub, "brain"):
+        from snarpy.sim.command import add_arguments
 
-    add_arguments(p)
+        add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -217,9 +218,10 @@ def add_reasoner(sub: argparse._SubParsersAction) -> None:
 
         return reasoner.serve_from_args(args)
 
-    from snarpy.reasoner import add_arguments
+    if _builds(sub, "reasoner"):
+        from snarpy.reasoner import add_arguments
 
-    add_arguments(p)
+        add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -246,9 +248,10 @@ def add_sweep(sub: argparse._SubParsersAction) -> None:
 
         return command.run_from_args(args)
 
-    from snarpy.sweep.command import add_arguments
+    if _builds(sub, "sweep"):
+        from snarpy.sweep.command import add_arguments
 
-    add_arguments(p)
+        add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -258,20 +261,31 @@ ADDERS: list[Adder] = [
 ]
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _builds(sub: argparse._SubParsersAction, command: str) -> bool:
+    """Whether to give ``command``'s subparser its options: only the command being run
+    needs them, and some cost imports (the simulator, the KL) that would delay a run's
+    start (the lower brain is started only once the launcher has loaded)."""
+    return getattr(sub, "chosen", None) in (None, command)
+
+
+def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The whole command line; given ``argv``, only its command's options are built."""
     parser = argparse.ArgumentParser(
         prog="snarpy",
         description="snarpy: a SNePS-style knowledge layer driving a simulated robot",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    if argv is not None:
+        sub.chosen = next((a for a in argv if not a.startswith("-")), None)
     for add in ADDERS:
         add(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
