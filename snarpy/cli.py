@@ -42,13 +42,19 @@ def add_clean(sub: argparse._SubParsersAction) -> None:
 
 def add_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="run an agent: the KL here, the robot in a second process")
-    p.add_argument("agent", nargs="?", help="a bundled agent (avoid, chacha) or a .snepslog file")
+    p.add_argument("agent", nargs="?",
+                   help="a bundled agent (avoid, chacha), a .snepslog file, or a higher brain "
+                        "in another language: FILE.lisp (SBCL) or FILE.pl (SWI-Prolog)")
     p.add_argument("--act", default=None,
                    help="the act to perform (default: the one named like the file)")
     p.add_argument("--higher", default=None, metavar="'CMD ARGS...'",
                    help="run this program as the higher brain, in any language (its "
                         "environment says where its side of the bridge is: SNARPY_MQI, "
                         "SNARPY_AGENT, SNARPY_Q1, SNARPY_Q2, SNARPY_PREFIX, SNARPY_SEED)")
+    p.add_argument("--kl", default="snarpy", choices=["snarpy", "sneps"],
+                   help="who performs a .snepslog agent: snarpy's KL (default), or real "
+                        "SNePS 2.8 under SBCL (sneps: needs SNEPS_HOME; README, "
+                        "'Heterogeneous brains')")
     add_run_options(p, "runs/AGENT-WORLD", "every random choice")
     p.add_argument("--backend", default="mqi", choices=["mqi", "direct", "auto"],
                    help="how robotipc reaches the queues (mqi: the C helper)")
@@ -88,13 +94,17 @@ def _run(args: argparse.Namespace) -> int:
     if args.reasoner or args.brain:
         from snarpy import asking
 
+        if args.kl != "snarpy":
+            raise SnarpyError("--kl sneps runs an agent in SNePS 2.8; --brain and --reasoner "
+                              "ask snarpy's own KL")
+
         return asking.run_from_args(args)
     if args.agent is None and args.higher is None:
-        raise SnarpyError("snarpy run needs an AGENT (avoid, chacha or a .snepslog file), "
-                          "--higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
+        raise SnarpyError("snarpy run needs an AGENT (avoid, chacha, a .snepslog, .lisp or "
+                          ".pl file), --higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
     remember = args.remember or (1000 if args.summarise else None)
     brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher,
-                                  remember=remember, summarise=args.summarise)
+                                  remember=remember, summarise=args.summarise, kl=args.kl)
     out = args.out or str(Path("runs") / f"{brain.name}-{Path(args.world).stem}")
     show = None
     if sys.stderr.isatty() and not args.json:

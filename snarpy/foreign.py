@@ -4,22 +4,25 @@
 ``higher_command`` says how, or names the Debian package to install when the interpreter
 is missing. ``bridge_environment`` is the contract such a brain is started with (README,
 "Heterogeneous brains"): the mqI helper's path, the agent number, the two queue numbers,
-the queue prefix, and where the client libraries (``clients/lisp``, ``clients/prolog``) are.
+the queue prefix, the seed, and where the client libraries (``clients/lisp``,
+``clients/prolog``) are. The launcher (``ChildBrain``) starts every such brain with it.
 """
 
 from __future__ import annotations
 
-import os
 import shutil
 from pathlib import Path
 
 from snarpy.errors import SnarpyError
 from snarpy.resources import data_dir, mqi_path
 
-# suffix -> (interpreter, its arguments before the file, what it is, the Debian package)
+# suffix -> (interpreter, its arguments before the file, what it is, the Debian package).
+# Both make a brain's own failure one line on stderr, as the launcher reports it: SBCL
+# loads the file through clients/lisp/run.lisp (SBCL alone prints a backtrace), and
+# SWI-Prolog halts on a file's first error (alone it would go on without the clause).
 INTERPRETERS = {
-    ".lisp": ("sbcl", ["--script"], "SBCL (Common Lisp)", "sbcl"),
-    ".pl": ("swipl", [], "SWI-Prolog", "swi-prolog-nox"),
+    ".lisp": ("sbcl", ["--script", "{clients}/lisp/run.lisp"], "SBCL (Common Lisp)", "sbcl"),
+    ".pl": ("swipl", ["--on-error=halt"], "SWI-Prolog", "swi-prolog-nox"),
 }
 
 
@@ -41,15 +44,13 @@ def higher_command(agent: str | Path) -> list[str]:
     if found is None:
         raise SnarpyError(f"{path.name} needs {what} ({program}), which is not installed: "
                           f"apt-get install {package}")
-    return [found, *arguments, str(path.resolve())]
+    clients = data_dir("clients")
+    return [found, *(a.format(clients=clients) for a in arguments), str(path.resolve())]
 
 
-def bridge_environment(q1: int, q2: int, prefix: str) -> dict[str, str]:
-    """The environment of a foreign higher brain: this one's plus the bridge's address."""
-    helper = mqi_path()
-    if helper is None:
-        raise SnarpyError("a foreign higher brain needs the mqI helper, which this install "
-                          "lacks (it was built without a C compiler)")
-    return {**os.environ, "SNARPY_MQI": str(helper), "SNARPY_AGENT": "0",
+def bridge_environment(q1: int, q2: int, prefix: str, seed: int = 0) -> dict[str, str]:
+    """What a higher brain in another process is told (added to its environment): where
+    its side of the bridge is, the run's seed, and where the client libraries are."""
+    return {"SNARPY_MQI": str(mqi_path()), "SNARPY_AGENT": "0",
             "SNARPY_Q1": str(q1), "SNARPY_Q2": str(q2), "SNARPY_PREFIX": prefix,
-            "SNARPY_CLIENTS": str(data_dir("clients"))}
+            "SNARPY_SEED": str(seed), "SNARPY_CLIENTS": str(data_dir("clients"))}

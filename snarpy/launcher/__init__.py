@@ -49,9 +49,9 @@ if TYPE_CHECKING:
     from snarpy.agents import Agent
 
 __all__ = [
-    "END_TIMEOUT_S", "OUTPUTS", "START_TIMEOUT_S", "STOPPED", "ChildBrain", "HigherBrain",
-    "Interrupted", "KLBrain", "LowerBrain", "Progress", "Run", "Signals", "_queue_ids", "finish",
-    "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
+    "END_TIMEOUT_S", "KLS", "OUTPUTS", "START_TIMEOUT_S", "STOPPED", "ChildBrain",
+    "HigherBrain", "Interrupted", "KLBrain", "LowerBrain", "Progress", "Run", "Signals",
+    "_queue_ids", "finish", "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
 ]
 
 # How a run a user stopped ends (Ctrl-C, SIGTERM), and the words for it.
@@ -163,24 +163,52 @@ def unbegun(summary: dict[str, Any], out: str | Path) -> str | None:
     return f"snarpy: {how} before the run began; wrote {out}/summary.json"
 
 
+KLS = ("snarpy", "sneps")  # who performs a .snepslog agent: snarpy's KL, or SNePS 2.8
+
+
 def higher_brain(agent: str | Path | None, act: str | None = None,
                  higher: str | None = None, remember: int | None = None,
-                 summarise: bool = False) -> HigherBrain:
-    """The higher brain a user named: ``higher``, a command line (``'sbcl --script
-    brain.lisp'``), as a ``ChildBrain``; else ``agent``, a bundled agent or a ``.snepslog``
-    file performing ``act``, as a ``KLBrain`` that keeps the last ``remember`` moments in
-    episodic memory (None: none), ``summarise`` folding what it forgets into a summary.
-    (Brains in other languages given by their file map onto
-    a ``ChildBrain`` here.)"""
+                 summarise: bool = False, kl: str = "snarpy") -> HigherBrain:
+    """The higher brain a user named, checked (one ``SnarpyError`` line if it cannot run).
+
+    ``higher``, a command line (``'sbcl --script brain.lisp'``): a ``ChildBrain``.
+    ``agent`` a ``.lisp`` or ``.pl`` file: a ``ChildBrain`` running it with SBCL or
+    SWI-Prolog (``snarpy.foreign``). Else ``agent`` is a bundled agent or a ``.snepslog``
+    file performing ``act``: with ``kl="snarpy"`` a ``KLBrain`` that keeps the last
+    ``remember`` moments in episodic memory (None: none), ``summarise`` folding what it
+    forgets into a summary; with ``kl="sneps"`` a ``ChildBrain`` running it in real SNePS
+    2.8 (``snarpy.sneps``; builds SNePS's core the first time)."""
+    from snarpy import foreign, sneps
     from snarpy.agents import find_agent
 
+    if kl not in KLS:
+        raise SnarpyError(f"--kl must be one of {', '.join(KLS)}, not {kl!r}")
+    foreign_file = agent is not None and foreign.is_foreign(agent)
+    _only_for_the_kl(act, remember, kl, "--higher" if higher is not None
+                     else str(agent) if foreign_file else None)
     if higher is not None:
-        if remember is not None:
-            raise SnarpyError("--remember is the KL's episodic memory; a --higher program "
-                              "keeps its own")
         command = shlex.split(higher)
         return ChildBrain(command, name=Path(str(agent)).stem if agent else None)
-    return KLBrain(find_agent(agent, act), remember, summarise)
+    if foreign_file:
+        return ChildBrain(foreign.higher_command(agent), name=Path(agent).stem)
+    found = find_agent(agent, act)
+    if kl == "sneps":
+        return ChildBrain(sneps.higher_command(found.kl_file, found.act), name=found.name)
+    return KLBrain(found, remember, summarise)
+
+
+def _only_for_the_kl(act: str | None, remember: int | None, kl: str,
+                     own: str | None) -> None:
+    """Refuse, in one line, what only a ``.snepslog`` agent has (``--act``, ``--kl
+    sneps``, snarpy's episodic memory) for a brain of its own (``own``: how it was named)."""
+    if own is not None and act is not None:
+        raise SnarpyError(f"--act names the act of a .snepslog agent; {own} decides for itself")
+    if own is not None and kl == "sneps":
+        raise SnarpyError(f"--kl sneps runs a .snepslog agent in SNePS 2.8; {own} has a "
+                          "brain of its own")
+    if remember is not None and (own is not None or kl == "sneps"):
+        keeper = "a --higher program" if own == "--higher" else own or "SNePS 2.8 (--kl sneps)"
+        raise SnarpyError(f"--remember is the KL's episodic memory; {keeper} keeps its own")
 
 
 def run_agent(

@@ -26,6 +26,8 @@ summary.json) and ``close`` (nothing of it left, however the run ended).
   SNARPY_Q2         the queue number agent 0 receives on
   SNARPY_PREFIX     the queue-name prefix (``/PREFIX.N``)
   SNARPY_SEED       the run's ``--seed``, for the brain's own random choices
+  SNARPY_CLIENTS    the ``clients/`` folder (``lisp/robotipc.lisp``,
+                    ``prolog/robotipc.pl``)
   ================  ==========================================================
 
   The lower brain ends the run at ``--duration`` robot seconds by itself, so the program
@@ -54,6 +56,7 @@ from typing import TYPE_CHECKING, Any
 
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
+from snarpy.foreign import bridge_environment
 from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, child_preexec
 from snarpy.pml import pmlb
 from snarpy.resources import mqi_path
@@ -240,9 +243,7 @@ class ChildBrain(HigherBrain):
 
     def environment(self, run: Run) -> dict[str, str]:
         """Where the brain's side of the bridge is (the table in the module's docstring)."""
-        return {"SNARPY_MQI": str(mqi_path()), "SNARPY_AGENT": "0",
-                "SNARPY_Q1": str(run.q1), "SNARPY_Q2": str(run.q2),
-                "SNARPY_PREFIX": run.prefix, "SNARPY_SEED": str(run.seed)}
+        return bridge_environment(run.q1, run.q2, run.prefix, run.seed)
 
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         try:
@@ -285,7 +286,8 @@ class ChildBrain(HigherBrain):
             if not lower.alive():  # it died, and that is why the program exited
                 raise SnarpyError(f"the lower brain died: {lower.complaint()}")
             lower.stop(signal.SIGINT)
-        return "done" if run.lower_ended() in ("peer gone", "interrupted") else None
+        # ("END": the program ended the run with the END directive before it exited)
+        return "done" if run.lower_ended() in ("peer gone", "interrupted", "END") else None
 
     def _after_the_lower_brain(self, lower: LowerBrain) -> str | None:
         """The lower brain ended first: at --duration (status 0), or it died."""

@@ -69,8 +69,3 @@ class Run:
 def _queue_ids() -> tuple[int, int]:
     """Queue identifiers of this run's own: random and unused, so nobody can make them first."""
     return robotipc.fresh_queue_ids()
-
-
-def _queue_ids() -> tuple[int, int]:
-    """Queue identifiers of this run's own: random and unused, so nobody can make them first."""
-    return robotipc.fresh_queue_ids()

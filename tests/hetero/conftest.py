@@ -16,6 +16,7 @@ import sys
 
 import pytest
 from hetero.foreign import Q1, Q2, Pair, bridge_env
+from run.conftest import clean_after  # noqa: F401 (the leak check, for `snarpy run` tests)
 from support import require
 
 

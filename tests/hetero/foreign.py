@@ -4,6 +4,7 @@ running pair of brains, and a look for helpers left running."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -18,7 +19,7 @@ Q1, Q2 = 500, 501
 
 def bridge_env(prefix: str) -> dict[str, str]:
     """The environment a foreign higher brain finds its side of the bridge in."""
-    return bridge_environment(Q1, Q2, prefix)
+    return {**os.environ, **bridge_environment(Q1, Q2, prefix)}
 
 
 @dataclass

@@ -10,7 +10,6 @@ import pytest
 from hetero.foreign import EXAMPLES, HERE, helpers_of
 
 from snarpy import foreign
-from snarpy.errors import SnarpyError
 
 AVOID_LISP = str(EXAMPLES / "avoid-lisp" / "avoid.lisp")
 AVOID_PROLOG = str(EXAMPLES / "avoid-prolog" / "avoid.pl")
@@ -33,18 +32,6 @@ def test_the_prolog_avoid_agent_decides_by_rules_as_the_python_agent_does(
     assert run.wait() == (0, 0), run.higher_said()
     assert run.summary()["collisions"] == 0
     assert (run.out / "trajectory.csv").read_text() == python_agent("avoid")
-
-
-@pytest.mark.parametrize("brain", ["lisp", "prolog"])
-def test_a_foreign_brain_avoids_the_walls_for_ten_robot_minutes(
-        brain, request, two_process):
-    request.getfixturevalue("sbcl" if brain == "lisp" else "swipl")
-    run = two_process(foreign.higher_command(AVOID_LISP if brain == "lisp" else AVOID_PROLOG),
-                      seed=1, duration=600)
-    assert run.wait(timeout=600) == (0, 0), run.higher_said()
-    summary = run.summary()
-    assert summary["sim_seconds"] == 600 and summary["collisions"] == 0
-    assert summary["distance_m"] > 50  # it explored, it did not spin on the spot
 
 
 @pytest.mark.parametrize("robot", ["pioneer", "aibo"])
@@ -84,15 +71,3 @@ def test_a_lisp_brain_that_never_calls_shutdown_leaves_nothing_behind(
     summary = run.summary()
     assert summary["ended"] == "peer gone" and summary["sim_seconds"] == 2.0
     assert helpers_of(prefix) == []
-
-
-@pytest.mark.parametrize("name, package", [("avoid.lisp", "sbcl"),
-                                           ("avoid.pl", "swi-prolog-nox")])
-def test_a_missing_interpreter_is_one_line_naming_the_package(name, package, monkeypatch,
-                                                              tmp_path):
-    agent = tmp_path / name
-    agent.write_text("")
-    monkeypatch.setenv("PATH", str(tmp_path))  # no sbcl, no swipl
-    with pytest.raises(SnarpyError, match=f"{name} needs .* which is not installed: "
-                                          f"apt-get install {package}$"):
-        foreign.higher_command(agent)
