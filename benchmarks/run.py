@@ -46,8 +46,8 @@ import time
 from pathlib import Path
 
 from snarpy.asking import run_asking
-from snarpy.foreign import bridge_environment, higher_command
-from snarpy.launcher import run_agent
+from snarpy.foreign import higher_command
+from snarpy.launcher import ChildBrain, run_agent
 from snarpy.reasoner import Client
 from snarpy.resources import data_dir
 from snarpy.sim import run_brain
@@ -106,21 +106,11 @@ def realtime(duration: float, world: str, tmp: Path) -> dict:
 
 
 def run_foreign(command: list[str], world: str, duration: float, seed: int, out: Path) -> dict:
-    """One two-process run with a foreign higher brain: the lower brain as ``snarpy run``
-    starts it, the brain with the bridge in its environment; the summary."""
-    q1, q2 = 700 + 2 * seed, 701 + 2 * seed
-    prefix = f"snarpybench{os.getpid()}"
-    lower = subprocess.Popen(
-        [sys.executable, "-m", "snarpy.sim", "PMLc", "--world", world, "--seed", str(seed),
-         "--duration", str(duration), "--out", str(out), "--set", f"q1={q1}",
-         "--set", f"q2={q2}", "--set", f"prefix={prefix}"], stdout=subprocess.DEVNULL)
-    higher = subprocess.Popen(command, env=bridge_environment(q1, q2, prefix),
-                              stdin=subprocess.DEVNULL,
-                              stdout=subprocess.DEVNULL)
-    if (higher.wait(), lower.wait()) != (0, 0):
-        raise SystemExit(f"{command[0]} brain failed (exit {higher.returncode}, "
-                         f"lower brain {lower.returncode})")
-    return json.loads((out / "summary.json").read_text())
+    """One run with a foreign higher brain, as ``snarpy run FILE.lisp`` (or ``.pl``, or
+    ``--kl sneps``) does it: the launcher, the lower brain, the brain as a child; the
+    summary."""
+    return run_agent("avoid", world=world, duration=duration, seed=seed, out_dir=out,
+                     higher=ChildBrain(command, name="avoid"))
 
 
 def ask_round_trip(asks: int = 2000) -> dict:
