@@ -7,11 +7,16 @@ from __future__ import annotations
 
 import json
 import os
+import signal
+import subprocess
 import sys
+import time
+from pathlib import Path
 
 import pytest
 from hetero.foreign import EXAMPLES
-from run.conftest import snarpy
+from run.conftest import ROOT_ENV, helpers_of, parent_of, processes, snarpy
+from support import wait_until
 
 from snarpy import cli
 
@@ -100,6 +105,49 @@ def test_a_broken_brain_file_fails_the_run_in_one_line_naming_where(
     assert name in last and where in last and "exit status 1" in last
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ended"] == "failed" and summary["error"] in last
+
+
+def children_of(launcher: int) -> dict[str, int]:
+    """The launcher's two brains by kind: the Lisp brain (sbcl) and the lower brain."""
+    found = {}
+    for pid, cmd in processes().items():
+        if parent_of(pid) == launcher:
+            found["lisp" if "sbcl" in cmd.split()[0] else "lower"] = pid
+    return found
+
+
+@pytest.mark.parametrize("stop", ["ctrl-c", "kill the lisp brain", "kill the lower brain"])
+def test_a_lisp_run_stopped_or_broken_ends_both_brains_and_leaves_nothing(
+        stop, sbcl, clean_after):
+    out = clean_after / "out"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "run", str(AVOID["lisp"]), "--duration", "100000",
+         "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=ROOT_ENV, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        # both helpers up (the lower brain's, and the one the Lisp brain started itself)
+        assert wait_until(lambda: len(helpers_of(proc.pid)) == 2, 60), proc.pid
+        time.sleep(1.0)  # driving
+        brains = children_of(proc.pid)
+        if stop == "ctrl-c":
+            proc.send_signal(signal.SIGINT)
+        else:
+            os.kill(brains["lisp" if "lisp" in stop else "lower"], signal.SIGKILL)
+        _, stderr = proc.communicate(timeout=90)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    summary = json.loads((out / "summary.json").read_text())
+    if stop == "ctrl-c":
+        assert proc.returncode == 130, stderr
+        assert summary["ended"] == "interrupted" and summary["sim_seconds"] > 0
+    else:
+        assert proc.returncode == 2
+        blamed = "the higher brain (avoid) failed" if "lisp" in stop else "the lower brain died"
+        assert stderr.strip().splitlines() == [f"snarpy: error: {summary['error']}"]
+        assert summary["ended"] == "failed" and blamed in summary["error"]
+    assert wait_until(lambda: not Path(f"/proc/{brains['lisp']}").exists(), 10)
+    # clean_after: the lower brain, both helpers and both queues are gone too
 
 
 def fails_before_any_process(capsys, *args: str) -> str:
