@@ -53,3 +53,19 @@ def test_a_statement_sneps_could_not_finish_is_caught_before_sneps_starts(tmp_pa
     (tmp_path / "stuck.sneps.lisp").write_text("")
     with pytest.raises(SnarpyError, match=r"stuck.snepslog:1:\d+: expected"):
         sneps.higher_command(agent, "stuck")
+
+
+def test_snarpy_sneps_build_says_where_the_cached_core_is(sneps_command, capsys):
+    from snarpy import cli
+
+    assert cli.main(["sneps-build"]) == 0  # built already (the fixture): only found
+    assert capsys.readouterr().out == f"SNePS 2.8 core: {sneps.core_path()}\n"
+    assert sneps.core_path().is_file()
+
+
+def test_snarpy_sneps_build_without_sneps_home_is_one_line(capsys, monkeypatch):
+    from snarpy import cli
+
+    monkeypatch.delenv("SNEPS_HOME", raising=False)
+    assert cli.main(["sneps-build"]) == 2
+    assert capsys.readouterr().err.startswith("snarpy: error: SNEPS_HOME is not set: unpack")
