@@ -193,6 +193,8 @@ def test_kl_sneps_without_sneps_home_or_sbcl_is_one_line_saying_what_to_do(
     ([str(AVOID["lisp"]), "--kl", "sneps"], "has a brain of its own"),
     ([str(AVOID["prolog"]), "--act", "avoid"], "avoid.pl decides for itself"),
     (["--higher", "true", "--kl", "sneps"], "--higher has a brain of its own"),
+    ([str(AVOID["lisp"]), "--remember"], "episodic memory; " + str(AVOID["lisp"]) + " keeps"),
+    (["avoid", "--kl", "sneps", "--remember", "5"], "SNePS 2.8 (--kl sneps) keeps its own"),
     (["--brain", "AskingAvoid", "--reasoner", "x.snepslog", "--kl", "sneps"],
      "--brain and --reasoner ask snarpy's own KL"),
 ])
