@@ -8,6 +8,7 @@ import time
 
 import pytest
 from hetero.foreign import EXAMPLES, HERE, helpers_of
+from support import wait_until
 
 from snarpy import foreign
 
@@ -44,9 +45,17 @@ def test_the_lisp_cha_cha_moves_both_robots_as_the_python_one(
     assert trajectory == python_agent("chacha", robot=robot, seed=1, duration=70)
 
 
+def driving(prefix: str) -> None:
+    """Return once both helpers are up (the two brains have met), and a little after: a
+    blind sleep is not enough on a loaded machine, where SBCL may still be compiling the
+    client as it loads it."""
+    assert wait_until(lambda: len(helpers_of(prefix)) == 2, 60), helpers_of(prefix)
+    time.sleep(1.0)  # let it drive a little; the checks below do not depend on how far
+
+
 def test_a_lisp_brain_killed_mid_run_leaves_nothing_behind(sbcl, two_process, prefix):
     run = two_process(foreign.higher_command(AVOID_LISP), duration=600)
-    time.sleep(2)  # let it drive a little; the checks below do not depend on how far
+    driving(prefix)
     run.higher.send_signal(signal.SIGKILL)
     run.higher.wait()
     assert run.lower.wait(timeout=30) == 0
@@ -57,7 +66,7 @@ def test_a_lisp_brain_killed_mid_run_leaves_nothing_behind(sbcl, two_process, pr
 def test_a_lisp_brain_sees_its_lower_brain_killed_and_exits_cleanly(
         sbcl, two_process, prefix):
     run = two_process(foreign.higher_command(AVOID_LISP), duration=600)
-    time.sleep(2)
+    driving(prefix)
     run.lower.send_signal(signal.SIGKILL)
     run.lower.wait()
     assert run.higher.wait(timeout=30) == 0, run.higher_said()
