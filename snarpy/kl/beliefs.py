@@ -197,15 +197,6 @@ class Beliefs:
         self._gain(t)
         return True
 
-    def withdraw(self, t: Term) -> None:
-        """Forget every derivation of ``t`` (a belief about an arbitrary individual of
-        universal introduction): it is no longer believed, unless a hypothesis."""
-        t.origins = None
-        self._touched.pop(t, None)
-        self._wide.pop(t, None)
-        if t.believed and not t.hyp:
-            self._lose(t)
-
     def retract(self, h: Term) -> list[Term]:
         """Remove the hypothesis ``h``; returns what stopped being believed."""
         if not h.hyp:

@@ -41,13 +41,13 @@ themselves compound are derived by introduction when ground (``and`` also with
 variables, as a join). Set arguments obey reduction inference: ``Person({Stu, Bill})``
 answers ``Person(Stu)``.
 
-Also: ``nexists`` (a ``Domain`` group counts "the others"), rule introduction for
-closed entailments, and universal introduction for closed ``all(x)(R)?``, which SNePS 2.8
-does not have (``snarpy.kl.introduction``). Not implemented (SNePS 2.8 has them):
-reduction by arity (``p(a,b,c)`` giving ``p(a,b)``), path-based inference, contradiction
-detection beyond P and ~P (``nor{P, ...}`` with P believed is not flagged), and
-forward-in-backward chaining: tables live for one query or one ``!``, so an unanswered
-goal does not wait for later assertions (``clear-infer`` has nothing to do).
+Also: ``nexists`` (a ``Domain`` group counts "the others"), and rule introduction for
+closed entailments (``snarpy.kl.introduction``). Not implemented (SNePS 2.8 has them):
+reduction by arity (``p(a,b,c)`` giving ``p(a,b)``), path-based inference, introduction
+of quantified rules (``all(x)(p(x) => q(x))?``), contradiction detection beyond P and
+~P (``nor{P, ...}`` with P believed is not flagged), and forward-in-backward chaining:
+tables live for one query or one ``!``, so an unanswered goal does not wait for later
+assertions (``clear-infer`` has nothing to do).
 
 Forward inference (``!``) starts from a new belief, finds every clause with a body
 literal it matches, proves the rest of that body backward (bi-directional inference),
@@ -61,10 +61,10 @@ from collections.abc import Callable
 from itertools import combinations
 
 from snarpy.kl.beliefs import EMPTY, MAX_SUPPORTS, Beliefs, support_of
-from snarpy.kl.introduction import generalize, introduce
+from snarpy.kl.introduction import introduce
 from snarpy.kl.matching import has_logical_vars, match, rename, substitute, unify
 from snarpy.kl.rules import Clause, Domain, Members, Rules, is_rule
-from snarpy.kl.terms import All, AndOr, Entail, Mol, Term, Terms, Thresh
+from snarpy.kl.terms import AndOr, Entail, Mol, Term, Terms, Thresh
 
 MAX_FORWARD = 100_000  # derivations per forward-inference run
 #: Agenda steps per inference episode. Rules that build ever deeper terms
@@ -163,12 +163,11 @@ class Engine:
         if type(pat) in (AndOr, Thresh):
             for cl in self.rules.compiler.introductions(pat):
                 self._advance(cl, 0, {}, EMPTY, g)
-        elif type(pat) in (Entail, All) and not pat.vars and self.depth < MAX_ASSUMING:
+        elif type(pat) is Entail and not pat.vars and self.depth < MAX_ASSUMING:
             self._introduce(g)
 
     def _introduce(self, g: Goal) -> None:
-        """``A => C?``: derive the rule by assuming A; ``all(x)(R)?``: by proving R of
-        an arbitrary individual (``snarpy.kl.introduction``)."""
+        """``A => C?``: derive the rule by assuming A (``snarpy.kl.introduction``)."""
         rule = g.pattern
         if rule.believed:
             return
@@ -180,10 +179,7 @@ class Engine:
             self.truncated = self.truncated or sub.truncated
             return found
 
-        if type(rule) is All:
-            origin, cut = generalize(rule, self.terms, self.beliefs, solve), False
-        else:
-            origin, cut = introduce(rule, self.beliefs, solve)
+        origin, cut = introduce(rule, self.beliefs, solve)
         self.truncated = self.truncated or cut
         if origin is not None:
             if self.beliefs.add_derived(rule, origin):

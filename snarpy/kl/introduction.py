@@ -14,14 +14,6 @@ Then the assumptions are retracted again, and with them whatever rested on them,
 contradictions met under the assumptions are forgotten. Nested rules work the same way:
 ``(p => (q => r)) => ((q and p) => r)`` assumes the first, then proves the second by
 introduction in turn.
-
-Universal introduction (``generalize``; SNePS 2.8 does not have it, its ruleintro demo
-says "not yet implemented"): to prove a closed ``all(x...)(R)``, each ``x`` becomes an
-*arbitrary individual*, a fresh constant no belief mentions, and ``R`` of them is asked
-(by introduction when ``R`` is a rule). No hypothesis says anything about a fresh
-constant, so what proves ``R`` of it proves ``R`` of everything: ``all(x...)(R)`` is
-believed on the same hypotheses. Then every belief about the arbitrary individuals is
-withdrawn, as if never derived.
 """
 
 from __future__ import annotations
@@ -30,8 +22,7 @@ from collections.abc import Callable, Iterable
 from itertools import combinations
 
 from snarpy.kl.beliefs import Beliefs
-from snarpy.kl.matching import rename
-from snarpy.kl.terms import All, Entail, Term, Terms, parts
+from snarpy.kl.terms import Entail, Term
 
 MAX_SETS = 64  # antecedent sets tried for one i=> rule
 
@@ -80,34 +71,6 @@ def _under(assumed: list[Term], csqs: frozenset, beliefs: Beliefs,
         for a in reversed(added):
             beliefs.retract(a)
         del beliefs.contradictions[mark:]
-
-
-def generalize(rule: All, terms: Terms, beliefs: Beliefs,
-               solve: Callable[[Term], list[Term]]) -> frozenset | None:
-    """An origin set for the closed ``all(x...)(R)`` proved by universal introduction
-    (module doc), or None; ``solve`` as for ``introduce``."""
-    terms.arbitrary += 1
-    fresh = {v: terms.atom(f"arbitrary {v.name} #{terms.arbitrary}") for v in rule.bound}
-    instance = rename(terms, rule.body, fresh)
-    mark = len(beliefs.touched)
-    contradictions = len(beliefs.contradictions)
-    try:
-        solve(instance)
-        return _one_support(instance) if instance.believed else None
-    finally:
-        atoms = set(fresh.values())
-        for t in list(beliefs.touched)[mark:]:
-            if _mentions(t, atoms):
-                beliefs.withdraw(t)
-        del beliefs.contradictions[contradictions:]
-
-
-def _mentions(t: Term, atoms: set) -> bool:
-    """True if one of ``atoms`` is a part of ``t``, at any depth."""
-    if t in atoms:
-        return True
-    return any(any(_mentions(x, atoms) for x in p) if type(p) is frozenset
-               else _mentions(p, atoms) for p in parts(t))
 
 
 def _one_support(t: Term) -> frozenset:

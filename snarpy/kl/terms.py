@@ -169,7 +169,6 @@ class Terms:
         #: they are built; terms inference builds get a number when first believed.
         self.numbering = False
         self.frames: dict[str, tuple[str, tuple]] = dict(FRAMES)
-        self.arbitrary = 0  # arbitrary individuals made so far (universal introduction)
 
     def __len__(self) -> int:
         return len(self._table)

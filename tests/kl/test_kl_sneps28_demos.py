@@ -17,10 +17,7 @@ from snarpy.errors import SnarpyError
 from snarpy.kl import KL
 
 _INTRO = "rule introduction: this KL proves it, SNePS 2.8 does not"
-_UNIVERSAL = "universal introduction, which SNePS 2.8 has not (ruleintro: 'not yet implemented')"
 DIFFERENT = {
-    ("example2.snlog", 5): _UNIVERSAL + ": all(x,y)((x and y) => x)",
-    ("ruleintro.snlog", 91): _UNIVERSAL + ": all(x)(robin(x) => animal(x))",
     ("ruleintro.snlog", 32): _INTRO + " (its demo: 'should work, but the code doesn't')",
     ("ruleintro.snlog", 67): "follows from line 32's rule, which SNePS 2.8 does not prove",
     ("theorems.snlog", 6): "same theorem: SNePS keeps (p or p) as andor(1,2){p}, here or{p}",

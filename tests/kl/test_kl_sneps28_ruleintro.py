@@ -1,7 +1,6 @@
 """Issue 11 item 5: rule introduction. Asking ``A => C?`` derives the rule when C follows
-from A; asking ``all(x)(R)?`` derives it when R follows for an arbitrary x. Expected
-answers are SNePS 2.8's on its demos ruleintro and theorems, except where SNePS 2.8
-stops short (said so at each such case)."""
+from A. Expected answers are SNePS 2.8's on its demos ruleintro and theorems, except
+where SNePS 2.8 stops short (said so at each such case)."""
 
 from __future__ import annotations
 
@@ -57,30 +56,3 @@ def test_theorems_believed_on_no_hypothesis():
 def test_what_does_not_follow_is_not_introduced():
     assert answers("p => q.\nq => p?\n") == [set()]
     assert answers("(p or q) => p?\n") == [set()]
-
-
-def test_universal_introduction_as_the_ruleintro_demo_asks():
-    # ruleintro's last case. SNePS 2.8 answers nothing: its demo says "Universal
-    # introduction (not yet implemented)". Here each x is an arbitrary individual.
-    kl = KL()
-    text = ("robin(Betty) => animal(Betty).\nall(x)(robin(x) => bird(x)).\n"
-            "all(x)(bird(x) => animal(x)).\nall(x)(robin(x) => animal(x))?\n")
-    assert answers(text, kl) == [{"all(x)(robin(x) => animal(x))"}]
-    assert kl.supports(kl.parse("all(x)(robin(x) => animal(x))")) == [frozenset(
-        {kl.parse("all(x)(robin(x) => bird(x))"), kl.parse("all(x)(bird(x) => animal(x))")})]
-    # nothing about the arbitrary individual stays behind
-    assert kl.tell("list-wffs") == [
-        "wff3!:  robin(Betty) => animal(Betty)", "wff4!:  all(x)(robin(x) => bird(x))",
-        "wff5!:  all(x)(bird(x) => animal(x))", "wff6!:  all(x)(robin(x) => animal(x))"]
-    assert kl.tell("robin(tweety).") and kl.ask("animal(tweety)") == ["animal(tweety)"]
-
-
-def test_universal_introduction_proves_only_what_holds_of_everything():
-    kl = KL()
-    kl.tell("all(x)(man(x) => mortal(x)).\nman(socrates).\nmortal(zeus).")
-    assert kl.ask("all(x)(mortal(x) => man(x))?") == []
-    assert kl.ask("all(x)(mortal(x))?") == []  # true of socrates and zeus, not of all
-    assert kl.ask("all(x,y)((parent(x,y) and parent(y,x)) => parent(x,y))?") == [
-        "all(x,y)(and{parent(x,y),parent(y,x)} => parent(x,y))"]  # a theorem
-    assert kl.supports(kl.parse(
-        "all(x,y)(and{parent(x,y),parent(y,x)} => parent(x,y))")) == [frozenset()]
