@@ -19,6 +19,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from snarpy import robotipc
 from snarpy.errors import SnarpyError
 from snarpy.launcher import END_TIMEOUT_S, LowerBrain, _queue_ids, unbegun
 from snarpy.reasoner import Reasoner
+from snarpy.view.watch import AgentWatch
 
 
 def run_asking(
@@ -41,10 +43,12 @@ def run_asking(
     backend: str = "mqi",
     queues: tuple[int, int] | None = None,
     prefix: str = robotipc.DEFAULT_PREFIX,
+    replay: bool = True, view: bool = False, view_port: int = 0,
+    say: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run ``brain`` (a bundled name or a path) in a world, answered by a reasoner serving
-    ``kl_file``; return the summary (also in ``out_dir``). ``duration`` is in robot
-    seconds (simulated, unless ``realtime``)."""
+    ``kl_file``; return the summary (also in ``out_dir``). ``duration``: robot seconds
+    (simulated, unless ``realtime``); the rest as for ``launcher.run_agent`` (no timeline)."""
     from snarpy.kl import KL
     from snarpy.pml.pmla import load_agent
     from snarpy.sim.loader import resolve_brain
@@ -55,32 +59,47 @@ def run_asking(
     q1, q2 = queues or _queue_ids()
     out = Path(out_dir or Path("runs") / f"{brain_file.stem}-{Path(world).stem}")
     summary_file = out / "summary.json"
-    summary_file.unlink(missing_ok=True)
+    for name in ("summary.json", "replay.html"):  # what must be this run's, or not be
+        (out / name).unlink(missing_ok=True)
     out.mkdir(parents=True, exist_ok=True)  # a run stopped before the brain began has a summary
-    args = ["--world", str(world), "--robot", robot, "--seed", str(seed), "--out", str(out),
-            "--duration", str(duration), "--set", f"q1={q1}", "--set", f"q2={q2}",
-            "--set", f"backend={backend}", "--set", f"prefix={prefix}",
-            *(["--realtime"] if realtime else []), *(["--gui"] if gui else [])]
+    args = _lower_args(world, robot, seed, out, duration, q1, q2, backend, prefix, realtime,
+                       gui, replay)
     kl = KL()
     load_agent(kl, kl_file, seed=seed)  # a bad file costs no process
+    watch = AgentWatch(replay, view, view_port, {"brain": brain_file.stem}, say)
     wall_start = time.monotonic()
-    lower = LowerBrain(args, brain=str(brain_file))
-    bridge = None
+    lower = bridge = None
     try:
+        lower = LowerBrain(args, brain=str(brain_file), feed_fd=watch.feed_fd)
+        watch.started()
         bridge = robotipc.open_bridge(0, q1, q2, backend=backend, prefix=prefix)
         reasoner = _serve(Reasoner(kl, bridge), lower)
         summary = _lower_summary(summary_file, lower, reasoner, [robot, world, seed])
         summary.update(_reasoner_report(reasoner, kl_file, time.monotonic() - wall_start))
         summary_file.write_text(json.dumps(summary, indent=2) + "\n")
+        watch.write(out, summary)
         return summary
     except robotipc.RobotIPCError as error:
         raise SnarpyError(f"the bridge to the lower brain failed: {error}") from None
     finally:
         if bridge is not None:
             bridge.shutdown()
-        lower.stop(timeout=5)
-        lower.close()
+        if lower is not None:
+            lower.stop(timeout=5)
+            lower.close()
+        watch.close()
         robotipc.unlink_queues(robotipc.queue_name(q1, prefix), robotipc.queue_name(q2, prefix))
+
+
+def _lower_args(world: str | Path, robot: str, seed: int, out: Path, duration: float,
+                q1: int, q2: int, backend: str, prefix: str, realtime: bool, gui: bool,
+                replay: bool) -> list[str]:
+    """The lower brain's command line (process B's options)."""
+    args = ["--world", str(world), "--robot", robot, "--seed", str(seed), "--out", str(out),
+            "--duration", str(duration), "--set", f"q1={q1}", "--set", f"q2={q2}",
+            "--set", f"backend={backend}", "--set", f"prefix={prefix}"]
+    return (args + ["--realtime"] * realtime + ["--gui"] * gui
+            + ["--no-replay"] * (not replay))
 
 
 def _serve(reasoner: Reasoner, lower: LowerBrain) -> Reasoner:
@@ -147,7 +166,9 @@ def run_from_args(args) -> int:
     summary = run_asking(args.brain, args.reasoner, world=args.world, robot=args.robot,
                          duration=args.duration, seed=args.seed,
                          realtime=args.realtime or args.gui, gui=args.gui,
-                         out_dir=out, backend=args.backend)
+                         out_dir=out, backend=args.backend, replay=not args.no_replay,
+                         view=args.view, view_port=args.view_port,
+                         say=lambda line: print(line, file=sys.stderr, flush=True))
     early = unbegun(summary, out)
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -160,5 +181,6 @@ def run_from_args(args) -> int:
               f"ended: {summary['ended']}")
         print(f"  reasoner {summary['reasoner_file']}: {summary['asks']} asks, "
               f"{summary['reasoner_ms_per_request']} ms a request")
-        print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png")
+        page = "" if args.no_replay else ", replay.html"
+        print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png{page}")
     return 130 if summary.get("ended") == "interrupted" else 0

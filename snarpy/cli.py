@@ -114,7 +114,9 @@ def _run(args: argparse.Namespace) -> int:
     summary = launcher.run_agent(
         brain.name, world=args.world, robot=args.robot, duration=args.duration,
         seed=args.seed, realtime=args.realtime or args.gui, gui=args.gui, out_dir=out,
-        backend=args.backend, progress=show, higher=brain,
+        backend=args.backend, progress=show, higher=brain, replay=not args.no_replay,
+        view=args.view, view_port=args.view_port,
+        say=lambda line: print(line, file=sys.stderr, flush=True),
     )
     if show is not None:
         print(file=sys.stderr)
@@ -142,6 +144,7 @@ def _print_run(summary: dict, out: str) -> None:
         asked = ", ".join(f"{n} {word}" for word, n in summary.get("directives", {}).items())
         print(f"  directives: {asked or 'none'}")
     wrote = ", beliefs.snepslog" if "memory" in summary else ""
+    wrote += ", replay.html" if (Path(out) / "replay.html").is_file() else ""  # not --no-replay
     print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png{wrote}")
 
 

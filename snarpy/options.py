@@ -41,6 +41,18 @@ def check_seed(value: object) -> int:
     return seed
 
 
+def check_port(value: object, option: str) -> int:
+    """A TCP port on this machine: a whole number from 0 (any free one) to 65535."""
+    try:
+        port = int(str(value), 10)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise SnarpyError(f"{option} must be a port number from 0 (any free one) to 65535, "
+                          f"not {value!r}")
+    return port
+
+
 def check_out_dir(out: str | Path) -> Path:
     """Make ``out`` (and its parents) if needed and make sure files can be written in it;
     one clear error if it is a file, lies under a file, or cannot be written."""
@@ -79,3 +91,9 @@ def add_run_options(parser: argparse.ArgumentParser, default_out: str, seeds: st
                         help="directory for summary.json, trajectory.csv, trajectory.png "
                              f"(default {default_out})")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument("--no-replay", action="store_true",
+                        help="do not write replay.html (the page that replays the run)")
+    parser.add_argument("--view", action="store_true",
+                        help="show the run live in a browser: prints the page's address")
+    parser.add_argument("--view-port", type=int, default=0, metavar="PORT",
+                        help="the live page's port on 127.0.0.1 (default: a free one)")

@@ -34,3 +34,5 @@ def test_the_wheel_carries_the_package_its_data_and_the_helper_if_it_could_be_bu
     for data in ("worlds", "brains"):
         assert any(n.startswith(f"snarpy/{data}/") for n in names), f"no {data} in the wheel"
     assert ("snarpy/bin/mqi" in names) == (compiler == "present")
+    for asset in ("player.html", "player.js", "player.css"):  # what replay.html is made of
+        assert f"snarpy/view/page/{asset}" in names

@@ -5,6 +5,7 @@ The layering is DESIGN's (section 6), in the paper's terms:
 
     KL -> PMLa -> PMLb -> directives/robotipc <- PMLc -> SAL
     cli -> launcher -> (the higher brain: KL, PMLa, PMLb) and robotipc
+    SAL, launcher -> view (a run's pages: handed data, it imports neither)
 
 The KL knows nothing of robots or queues, the SAL (``snarpy.sim``) nothing of the KL, and
 robotipc nothing of either. ``ALLOWED`` below says, for each layer, which layers its
@@ -32,6 +33,7 @@ LAYER_OF = [
     ("snarpy.kl", "KL"),
     ("snarpy.robotipc", "robotipc"),
     ("snarpy.sim", "SAL"),
+    ("snarpy.view", "view"),  # a run's pages: handed data by the runner and the launcher
     ("snarpy.errors", "base"), ("snarpy.resources", "base"), ("snarpy.options", "base"),
     ("snarpy.agents", "base"), ("snarpy", "base"),
     ("brains", "PMLc"),  # the lower brain's brains: PMLc, and Pyro's Avoid over the SAL
@@ -43,15 +45,16 @@ ALLOWED = {
     "base": set(),
     "KL": {"base"},
     "robotipc": {"base"},
-    "SAL": {"base"},
+    "SAL": {"view", "base"},  # the brain runner records the run for its replay page
+    "view": {"base"},
     "directives": {"robotipc", "base"},
     "PMLb": {"directives", "robotipc", "base"},
     "PMLa": {"PMLb", "KL", "base"},
     "PMLc": {"directives", "robotipc", "SAL", "base"},
     "reasoner": {"PMLa", "KL", "directives", "robotipc", "base"},
-    "launcher": {"reasoner", "PMLa", "PMLb", "KL", "directives", "robotipc", "base"},
+    "launcher": {"reasoner", "PMLa", "PMLb", "KL", "directives", "robotipc", "view", "base"},
     "cli": {"launcher", "reasoner", "PMLa", "PMLb", "KL", "directives", "robotipc", "SAL",
-            "base"},
+            "view", "base"},
     "agents": {"PMLa", "PMLb", "KL", "base"},
 }
 

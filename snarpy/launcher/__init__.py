@@ -34,6 +34,7 @@ import json
 import shlex
 import signal
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -67,27 +68,38 @@ class Outcome:
     error: str | None = None
 
 
-def launch(brain: HigherBrain, run: Run, progress: Progress | None = None) -> dict[str, Any]:
+def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
+           say: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Run ``brain`` with a lower brain as ``run`` says; return the summary (also in the
-    out dir). A failed run still writes its summary, then raises ``SnarpyError``."""
+    out dir). A failed run still writes its summary, then raises ``SnarpyError``.
+    ``say(line)`` is told the live page's address (``run.view``)."""
+    from snarpy.view.watch import AgentWatch
+
     with Signals() as signals:
-        lower = None
+        lower = watch = None
         try:
+            watch = AgentWatch(run.replay, run.view, run.view_port, {"agent": run.name}, say)
             # the lower brain loads while the higher brain does; it waits, gated, until
             # released, so a bad agent costs nothing (it is called off, having done nothing)
-            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=True)
+            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=True,
+                               feed_fd=watch.feed_fd)
+            watch.started()
             brain.prepare(run)
+            watch.observe(brain.observe)
             wall_start = time.monotonic()
             start(brain, run, signals, lower)
             outcome = perform(brain, run, lower, signals, progress)
             signals.quiet = True  # a second Ctrl-C must not cut the outputs short
             summary = finish(brain, run, lower, outcome, wall_start)
+            watch.write(run.out, summary)
         finally:
             signals.quiet = True
             brain.close()
             if lower is not None:
                 lower.stop(timeout=5)
                 lower.close()
+            if watch is not None:
+                watch.close()
             robotipc.unlink_queues(robotipc.queue_name(run.q1, run.prefix),
                                    robotipc.queue_name(run.q2, run.prefix))
     if outcome.error is not None:
@@ -227,6 +239,10 @@ def run_agent(
     higher: HigherBrain | None = None,
     remember: int | None = None,
     summarise: bool = False,
+    replay: bool = True,
+    view: bool = False,
+    view_port: int = 0,
+    say: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
 
@@ -237,7 +253,9 @@ def run_agent(
     ``realtime``). ``progress(time, duration, acts)`` is called about twice a wall-clock
     second. ``remember``: the KL keeps the last that many moments of what it saw and did
     (``snarpy.pml.memory``) and the run writes ``beliefs.snepslog``; ``summarise``: it
-    folds what it forgets into a summary.
+    folds what it forgets into a summary. ``replay``: write ``replay.html`` (with the
+    higher brain's timeline, when it is the KL); ``view``: serve the live page on
+    127.0.0.1:``view_port`` (0: a free port) during the run, its address told to ``say``.
     """
     from snarpy.agents import find_agent
 
@@ -245,5 +263,5 @@ def run_agent(
         higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent),
                          remember, summarise)
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
-                          backend, queues, prefix)
-    return launch(higher, checked, progress)
+                          backend, queues, prefix, replay, view, view_port)
+    return launch(higher, checked, progress, say)

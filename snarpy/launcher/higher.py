@@ -101,6 +101,12 @@ class HigherBrain:
         """This brain's keys for summary.json (what it did, however the run ended)."""
         return {}
 
+    def observe(self, observer: Callable[[Any], None]) -> Callable[[], float] | None:
+        """Show ``observer`` each act and belief change of this brain, for the run's pages
+        (the KL's ``ActEvent``s); return the clock that gives their robot time in seconds,
+        or None: this brain's acts cannot be seen (a program in another process)."""
+        return None
+
     def close(self) -> None:
         """Leave nothing behind. Safe to call more than once, and before ``start``."""
 
@@ -136,6 +142,8 @@ class KLBrain(HigherBrain):
         self.out: Path | None = None  # where beliefs.snepslog goes
         self.bridge: robotipc.Bridge | None = None
         self.link: pmlb.PMLb | None = None
+        self.realtime = False
+        self.met = 0.0  # time.monotonic() when the lower brain first answered
 
     def prepare(self, run: Run) -> None:
         from snarpy.kl import KL
@@ -159,14 +167,23 @@ class KLBrain(HigherBrain):
                      else self.memory.pmlb(self.bridge))
         _handshake(self.link, lower, check)
         pmlb.connect(self.link)
+        # the lower brain's clock starts about when it first answers: in realtime the
+        # run's robot time counts from here, not from the launcher's start (seconds earlier)
+        self.realtime, self.met = run.realtime, time.monotonic()
+
+    def robot_time(self) -> float:
+        """The run's robot seconds so far: PMLb's sleeps in lockstep, else the wall clock."""
+        if self.realtime:
+            return time.monotonic() - self.met
+        return self.link.slept if self.link is not None else 0.0
+
+    def observe(self, observer: Callable[[Any], None]) -> Callable[[], float] | None:
+        self.kl.acting.add_observer(observer)
+        return self.robot_time
 
     def perform(self, run: Run, lower: LowerBrain, check: Check,
                 progress: Progress | None) -> str | None:
-        link, acting, began = self.link, self.kl.acting, time.monotonic()
-
-        def elapsed() -> float:
-            return time.monotonic() - began if run.realtime else link.slept
-
+        link, acting, elapsed = self.link, self.kl.acting, self.robot_time
         shown_at = 0.0
 
         def stop() -> bool:

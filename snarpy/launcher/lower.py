@@ -45,19 +45,25 @@ class LowerBrain:
     ``gated``: it loads (Python, pybullet, the world) and then waits, having opened no
     bridge and written nothing, until ``release()`` lets it go on or ``close()`` calls it
     off; so its start-up overlaps the higher brain's loading, and a higher brain that
-    fails to load still costs nothing.
+    fails to load still costs nothing. ``brain``: the lower brain's brain (PMLc, or one
+    that asks a reasoner); ``feed_fd``: the write end of a pipe for B's live-view feed
+    (``--view``), which B inherits.
     """
 
-    def __init__(self, args: list[str], brain: str = "PMLc", gated: bool = False) -> None:
+    def __init__(self, args: list[str], brain: str = "PMLc", gated: bool = False,
+                 feed_fd: int | None = None) -> None:
         self.stderr = tempfile.TemporaryFile()
         self.gated = gated
+        fds = () if feed_fd is None else (feed_fd,)
+        if feed_fd is not None:
+            args = [*args, "--feed-fd", str(feed_fd)]
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "snarpy.sim", brain, *args,
              *(["--set", "gate=stdin"] if gated else [])],
             stdin=subprocess.PIPE if gated else subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=self.stderr,
             process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written
-            preexec_fn=child_preexec(os.getpid()),
+            preexec_fn=child_preexec(os.getpid()), pass_fds=fds,
         )
 
     def release(self) -> None:

@@ -7,10 +7,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from snarpy import robotipc
-from snarpy.options import check_duration, check_out_dir, check_seed
+from snarpy.options import check_duration, check_out_dir, check_port, check_seed
 
-# What a run leaves in --out (beliefs.snepslog: a run that remembers, --remember)
-OUTPUTS = ("summary.json", "trajectory.csv", "trajectory.png", "beliefs.snepslog")
+# What a run leaves in --out (beliefs.snepslog: a run that remembers, --remember;
+# replay.html unless --no-replay)
+OUTPUTS = ("summary.json", "trajectory.csv", "trajectory.png", "beliefs.snepslog",
+           "replay.html")
 
 
 @dataclass(frozen=True)
@@ -29,19 +31,24 @@ class Run:
     prefix: str
     q1: int
     q2: int
+    replay: bool = True  # write replay.html (the lower brain; the launcher adds the timeline)
+    view: bool = False  # serve the live page on loopback while the run goes
+    view_port: int = 0  # its port on 127.0.0.1 (0: a free one)
 
     @classmethod
     def checked(cls, name: str, world: str | Path = "walls", robot: str = "pioneer",
                 duration: float = 60.0, seed: int = 0, realtime: bool = False,
                 gui: bool = False, out_dir: str | Path | None = None, backend: str = "mqi",
                 queues: tuple[int, int] | None = None,
-                prefix: str = robotipc.DEFAULT_PREFIX) -> Run:
+                prefix: str = robotipc.DEFAULT_PREFIX, replay: bool = True,
+                view: bool = False, view_port: int = 0) -> Run:
         """A run whose arguments passed every check that needs no process."""
         duration, seed = check_duration(duration), check_seed(seed)
+        view_port = check_port(view_port, "--view-port")
         out = check_out_dir(out_dir or Path("runs") / f"{name}-{Path(world).stem}")
         q1, q2 = queues or _queue_ids()
         return cls(name, str(world), robot, duration, seed, realtime or gui, gui, out,
-                   backend, prefix, q1, q2)
+                   backend, prefix, q1, q2, replay, view, view_port)
 
     def lower_args(self, duration: float) -> list[str]:
         """The lower brain's command line, for a run it ends at ``duration`` by itself."""
@@ -50,7 +57,8 @@ class Run:
                 "--set", f"q1={self.q1}", "--set", f"q2={self.q2}",
                 "--set", f"backend={self.backend}", "--set", f"prefix={self.prefix}",
                 "--set", f"agent={self.name}"]
-        return args + ["--realtime"] * self.realtime + ["--gui"] * self.gui
+        return (args + ["--realtime"] * self.realtime + ["--gui"] * self.gui
+                + ["--no-replay"] * (not self.replay))
 
     def lower_ended(self) -> str | None:
         """How the lower brain's summary says the run ended (None: it wrote none)."""

@@ -16,6 +16,7 @@ from pathlib import Path
 from snarpy.errors import SnarpyError
 from snarpy.options import add_run_options
 from snarpy.sim.runner import run_brain, stop_on_signals
+from snarpy.view.watch import watching
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -24,6 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_options(parser, "runs/BRAIN-WORLD", "sensor noise")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="an option for the brain (PMLc: q1, q2, backend, prefix)")
+    # a launcher's own: the pipe its live view reads this run's frames from
+    parser.add_argument("--feed-fd", type=int, default=None, help=argparse.SUPPRESS)
 
 
 def run_from_args(args: argparse.Namespace) -> int:
@@ -37,11 +40,14 @@ def run_from_args(args: argparse.Namespace) -> int:
         options[key] = value
     out = args.out or str(Path("runs") / f"{Path(args.brain).stem}-{Path(args.world).stem}")
     progress = _progress_printer() if sys.stderr.isatty() and not args.json else None
-    summary = run_brain(
-        args.brain, world=args.world, robot=args.robot, duration=args.duration,
-        seed=args.seed, realtime=args.realtime, out_dir=out, gui=args.gui,
-        options=options, progress=progress,
-    )
+    with watching(not args.no_replay, args.view, args.view_port, args.feed_fd,
+                  {"brain": Path(args.brain).stem}, say=_say) as watch:
+        summary = run_brain(
+            args.brain, world=args.world, robot=args.robot, duration=args.duration,
+            seed=args.seed, realtime=args.realtime, out_dir=out, gui=args.gui,
+            options=options, progress=progress, watchers=watch.watchers,
+        )
+        replay = watch.write(out, summary)
     if progress is not None:
         print(file=sys.stderr)
     if args.json:
@@ -57,8 +63,13 @@ def run_from_args(args: argparse.Namespace) -> int:
             f"{summary['collisions']} collisions, {nearest}; "
             f"ended: {summary['ended']}"
         )
-        print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png")
+        page = ", replay.html" if replay else ""
+        print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png{page}")
     return 130 if summary["ended"] == "interrupted" else 0
+
+
+def _say(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
 
 
 def _progress_printer() -> Callable[[float, float], None]:

@@ -18,9 +18,9 @@ from __future__ import annotations
 import inspect
 import signal
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from snarpy.errors import SnarpyError
 from snarpy.sim.brain import Brain
@@ -35,6 +35,18 @@ if TYPE_CHECKING:
 Progress = Callable[[float, float], None]  # (simulated seconds so far, of the whole run)
 
 
+class Watcher(Protocol):
+    """Something shown a run as it goes (a replay recorder, a live view): it may read the
+    world and the robot (as a brain does), and must change neither."""
+
+    def start(self, world: World, robot: Robot) -> None: ...
+
+    def tick(self, t: float, robot: Robot) -> None:
+        """Robot time ``t`` (s), after the tick's sensing."""
+
+    def end(self, t: float, robot: Robot) -> None: ...
+
+
 def run_brain(
     brain: str | Path | type[Brain],
     world: str | Path = "walls",
@@ -47,6 +59,7 @@ def run_brain(
     options: dict[str, Any] | None = None,
     robot_options: dict[str, Any] | None = None,
     progress: Progress | None = None,
+    watchers: Sequence[Watcher] = (),
 ) -> dict[str, Any]:
     """Run a brain on a robot in a world for ``duration`` simulated seconds (> 0).
 
@@ -57,7 +70,8 @@ def run_brain(
     the brain as ``self.options``; ``robot_options`` the robot's constructor.
     ``progress(sim, total)`` is called every 10 simulated seconds. The run ends at
     ``duration``, when the brain calls ``finish()``, or on Ctrl-C; the summary's
-    ``ended`` says which.
+    ``ended`` says which. Each of ``watchers`` is shown the world and robot at the start,
+    the robot at every tick (after sensing) and at the end (``Watcher``).
     """
     from snarpy.sim.bullet import connect, disconnect
     from snarpy.sim.outputs import Trajectory, write_outputs
@@ -74,7 +88,11 @@ def run_brain(
         sim, bot, clock, mind = _build(spec, cls, client, robot, seed, realtime, gui, options,
                                        robot_options)
         start = bot.pose
-        ended = _loop(mind, bot, sim, clock, trajectory, duration, progress)
+        for watcher in watchers:
+            watcher.start(sim, bot)
+        ended = _loop(mind, bot, sim, clock, trajectory, duration, progress, watchers)
+        for watcher in watchers:
+            watcher.end(clock.time, bot)
         trajectory.contact_points = list(bot.contact_points)
         summary = _summary(mind, bot, spec, clock, trajectory, ended, seed, start)
     finally:
@@ -133,7 +151,8 @@ def _summary(mind: Brain, bot: Robot, spec: WorldSpec, clock: Clock, trajectory:
 
 
 def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Trajectory,
-          duration: float, progress: Callable[[float, float], None] | None) -> str:
+          duration: float, progress: Callable[[float, float], None] | None,
+          watchers: Sequence[Watcher]) -> str:
     """The tick loop: sense and step at each tick, physics in between; returns why it ended."""
     global _ending
     _ending = False
@@ -148,7 +167,7 @@ def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Traject
                 # The row is the tick as sensed, before the brain acts on it: a PMLc brain
                 # may or may not have a directive waiting at this instant (the higher brain
                 # runs on its own), and that must not show in a repeatable trajectory.
-                _record(trajectory, clock, bot)
+                _record(trajectory, clock, bot, watchers)
                 mind.step()
                 if progress is not None and stepped_at % (clock.steps_per_tick * 100) == 0:
                     progress(clock.time, duration)
@@ -167,7 +186,7 @@ def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Traject
                 clock.pace()
         if mind.finished is None:
             bot.sense()
-            _record(trajectory, clock, bot)
+            _record(trajectory, clock, bot, watchers)
         return mind.finished or "duration"
     except KeyboardInterrupt:
         return "interrupted"
@@ -180,9 +199,12 @@ def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Traject
         mind.teardown()
 
 
-def _record(trajectory: Trajectory, clock: Clock, bot: Robot) -> None:
+def _record(trajectory: Trajectory, clock: Clock, bot: Robot,
+            watchers: Sequence[Watcher]) -> None:
     trajectory.record(clock.time, bot.pose, bot.translate, bot.rotate,
                       float(bot.range.readings.min()), bot.stall, bot.collisions)
+    for watcher in watchers:
+        watcher.tick(clock.time, bot)
 
 
 def _brain_failed(mind: Brain, error: Exception) -> SnarpyError:

@@ -116,6 +116,7 @@ class Aibo(Robot):
     name = "aibo"
     radius = LENGTH / 2  # one ROBOT unit is the body length
     sensor_groups = IR_GROUPS
+    footprint = (-BODY[0] / 2, BODY[0] / 2 + HEAD[0], -BODY[1] / 2, BODY[1] / 2)
     sensor_link = 0  # the head
     physics_step = TIME_STEP
     camera_mount = CameraMount(HEAD[0] / 2 + 0.002, 0.0, 0.0, link=0)  # in the nose, as the ERS-7's

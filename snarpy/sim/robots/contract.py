@@ -58,6 +58,8 @@ class Robot:
     sensor_groups: dict[str, Sequence[int]] = {}
     sensor_link = -1
     outline: tuple[float, float, float, float] | None = None  # xmin, xmax, ymin, ymax (m)
+    # the body seen from above, for pictures: xmin, xmax, ymin, ymax (m) in its own frame
+    footprint: tuple[float, float, float, float] = (-0.25, 0.25, -0.25, 0.25)
     physics_step: float | None = None  # s: the longest step it is stable at (None: any)
     contact_exempt_links: frozenset[int] = frozenset()  # links that may touch (a dog's feet)
     camera_mount: CameraMount | None = None

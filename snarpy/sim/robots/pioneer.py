@@ -82,6 +82,7 @@ class Pioneer(Robot):
     outline = OUTLINE
     # on the top plate, near its front edge, so the body stays out of the frame
     camera_mount = CameraMount(0.18, 0.0, CAMERA_HEIGHT - WHEEL_RADIUS)
+    footprint = OUTLINE
     wheels = (0, 1)  # the driven wheels' joints
 
     def __init__(self, world: World, *, wheel_friction: float = 1.0, **shared: Any) -> None:
