@@ -95,13 +95,13 @@ def test_a_kl_file_without_the_act_starts_nothing_and_keeps_the_last_run(clean_a
 def test_a_failed_run_leaves_no_stale_trajectory_beside_its_summary(clean_after):
     out = clean_after / "out"
     assert snarpy("run", "chacha", "--out", str(out)).returncode == 0
-    assert (out / "trajectory.csv").is_file()
+    assert (out / "trajectory.csv").is_file() and (out / "replay.html").is_file()
     world = clean_after / "broken.toml"
     world.write_text("[robot]\nstart = [0, 0]\n")
     assert "lower brain did not start" in one_line(
         snarpy("run", "chacha", "--world", str(world), "--out", str(out)))
     assert not any((out / name).exists() for name in
-                   ("summary.json", "trajectory.csv", "trajectory.png"))
+                   ("summary.json", "trajectory.csv", "trajectory.png", "replay.html"))
 
 
 def test_the_launchers_own_helper_dying_is_blamed_on_it_not_on_the_lower_brain(
