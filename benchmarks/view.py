@@ -24,7 +24,6 @@ import argparse
 import contextlib
 import json
 import resource
-import shutil
 import statistics
 import subprocess
 import sys
@@ -32,35 +31,19 @@ import tempfile
 import threading
 from pathlib import Path
 
+from snarpy.view import browser
+
 VARIANTS = {"bare": ["--no-replay"], "replay": [], "view": ["--view"], "page": ["--view"]}
 
 
 @contextlib.contextmanager
 def chromium():
     """A headless Chromium (Selenium), or None where one is missing."""
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
+    if browser.missing() is not None:
         yield None
         return
-    if not (shutil.which("chromium") and shutil.which("chromedriver")):
-        yield None
-        return
-    options = webdriver.ChromeOptions()
-    options.binary_location = shutil.which("chromium")
-    for flag in ("--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update",
-                 "--disable-sync"):
-        options.add_argument(flag)
-    with tempfile.TemporaryDirectory() as profile:
-        options.add_argument(f"--user-data-dir={profile}")
-        service = Service(executable_path=shutil.which("chromedriver"))
-        driver = webdriver.Chrome(options=options, service=service)
-        try:
-            yield driver
-        finally:
-            driver.quit()
+    with browser.chromium() as driver:
+        yield driver
 
 
 def once(command: list[str], seconds: float, variant: str, driver) -> tuple[float, float]:

@@ -66,7 +66,7 @@ def run_asking(
                        gui, replay)
     kl = KL()
     load_agent(kl, kl_file, seed=seed)  # a bad file costs no process
-    watch = AgentWatch(replay, view, view_port, {"brain": brain_file.stem}, say)
+    watch = AgentWatch(replay, view, view_port, {"brain": brain_file.stem}, say, _UNSEEN)
     wall_start = time.monotonic()
     lower = bridge = None
     try:
@@ -89,6 +89,10 @@ def run_asking(
             lower.close()
         watch.close()
         robotipc.unlink_queues(robotipc.queue_name(q1, prefix), robotipc.queue_name(q2, prefix))
+
+
+_UNSEEN = ("the brain in charge asks a reasoner: no KL acts here (summary.json counts "
+           "its asks)")
 
 
 def _lower_args(world: str | Path, robot: str, seed: int, out: Path, duration: float,

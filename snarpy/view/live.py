@@ -74,11 +74,12 @@ class LiveView:
     """The live page's server on ``host`` (loopback) and ``port`` (0: any free one)."""
 
     def __init__(self, host: str = "127.0.0.1", port: int = 0, rate: float = RATE,
-                 summary: dict[str, Any] | None = None) -> None:
+                 summary: dict[str, Any] | None = None, unseen: str | None = None) -> None:
         self.web = _require_aiohttp()
         port = check_port(port, "--view-port")
         self.host, self.port, self.period = host, port, 1.0 / rate
         self.summary = dict(summary or {})
+        self.unseen = unseen  # why the page has no timeline (None: it has one, or no brain)
         self.store = _Store()
         self.timeline: Timeline | None = None
         self._loop: asyncio.AbstractEventLoop | None = None
@@ -162,6 +163,8 @@ class LiveView:
         if self.store.scene is None:
             raise self.web.HTTPServiceUnavailable(text="the run has not started drawing yet")
         data = {**self.store.scene, "summary": self.summary}
+        if self.unseen is not None:
+            data["unseen"] = self.unseen
         return self.web.Response(text=replay.render(data, mode="live"), content_type="text/html")
 
     async def _events(self, request):

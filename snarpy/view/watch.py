@@ -71,6 +71,11 @@ def watching(replay: bool = True, view: bool = False, port: int = 0,
             live.close()
 
 
+# what a two-process run's page says when its higher brain cannot be watched
+UNSEEN = ("the higher brain is a program of its own: its acts are not seen here "
+          "(summary.json counts the directives it sent)")
+
+
 class AgentWatch:
     """The launcher's side of a two-process run's pages (``snarpy run``).
 
@@ -83,10 +88,10 @@ class AgentWatch:
 
     def __init__(self, replay: bool = True, view: bool = False, port: int = 0,
                  title: dict[str, Any] | None = None,
-                 say: Callable[[str], None] | None = None) -> None:
+                 say: Callable[[str], None] | None = None, unseen: str = UNSEEN) -> None:
         from snarpy.view.timeline import Timeline
 
-        self.replay = replay
+        self.replay, self.unseen = replay, unseen
         self.timeline = Timeline(lambda: 0.0)
         self.observed = False
         self.live = None
@@ -96,7 +101,7 @@ class AgentWatch:
         if view:
             from snarpy.view.live import LiveView
 
-            self.live = LiveView(port=port, summary=title)
+            self.live = LiveView(port=port, summary=title, unseen=unseen)
             address = self.live.start()
             self._read_fd, self.feed_fd = os.pipe()
             if say is not None:
@@ -113,7 +118,7 @@ class AgentWatch:
             self.timeline.now = clock
             self.observed = True
             if self.live is not None:
-                self.live.timeline = self.timeline
+                self.live.timeline, self.live.unseen = self.timeline, None
 
     def lower_args(self) -> list[str]:
         """What the lower brain's command line needs for this."""
@@ -132,8 +137,9 @@ class AgentWatch:
         page = Path(out_dir) / replay.NAME
         if not self.replay or not page.is_file():
             return None
-        timeline = self.timeline.data() if self.observed else None
-        return replay.add_timeline(page, timeline, summary)
+        if self.observed:
+            return replay.add_timeline(page, self.timeline.data(), summary)
+        return replay.add_timeline(page, None, summary, unseen=self.unseen)
 
     def close(self) -> None:
         """Stop the live view and its reader; close what is left of the pipe."""

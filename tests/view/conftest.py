@@ -1,13 +1,10 @@
-"""A headless Chromium driven by Selenium, for the replay and live pages' tests.
-
-Debian's ``chromium`` and ``chromium-driver`` are used as installed: nothing is
-downloaded at test time. Each browser gets a fresh profile directory.
-"""
+"""A headless Chromium driven by Selenium (``snarpy.view.browser``), for the replay and
+live pages' tests: Debian's ``chromium`` and ``chromium-driver`` as installed, nothing
+downloaded at test time, a fresh profile for each test."""
 
 from __future__ import annotations
 
 import re
-import shutil
 import signal
 import socket
 import subprocess
@@ -18,11 +15,7 @@ import time
 import pytest
 from support import require
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-CHROMEDRIVER = shutil.which("chromedriver")
-FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--no-first-run",
-         "--window-size=1100,900")
+from snarpy.view import browser
 
 
 class Page:
@@ -96,26 +89,12 @@ class Page:
 
 
 @pytest.fixture
-def page(tmp_path):
+def page():
     """A page of a fresh headless Chromium (Selenium WebDriver), quit after the test."""
-    require(CHROMIUM is not None and CHROMEDRIVER is not None, "Chromium and its driver",
-            "apt-get install chromium chromium-driver")
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        require(False, "Selenium", "pip install 'snarpy[test]'")
-    options = webdriver.ChromeOptions()
-    options.binary_location = CHROMIUM
-    for flag in FLAGS:
-        options.add_argument(flag)
-    options.add_argument(f"--user-data-dir={tmp_path / 'chromium-profile'}")
-    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    driver = webdriver.Chrome(options=options, service=Service(executable_path=CHROMEDRIVER))
-    try:
+    lacking = browser.missing()
+    require(lacking is None, lacking or "", browser.INSTALL)
+    with browser.chromium(1100, 900, console=True) as driver:
         yield Page(driver)
-    finally:
-        driver.quit()
 
 
 class LiveRun:

@@ -64,12 +64,27 @@ def test_a_page_carries_its_data_even_through_a_closing_script_tag(tmp_path):
             "robot": {"name": "r", "footprint": [0, 1, 0, 1], "beams": []},
             "frames": {"t": []}, "summary": {"agent": "</script><b>x"}}
     page = replay.write_page(tmp_path / "replay.html", data)
-    assert page.read_text().count("</script>") == 2  # the page's own two scripts
+    assert page.read_text().count("</script>") == 3  # the page's own three scripts
     assert replay.read_data(page) == data
-    replay.add_timeline(page, {"labels": ["a"], "events": [[0, 0, 0]], "acts": 1},
+    replay.add_timeline(page, {"labels": ["a</script>"], "events": [[0, 0, 0]], "acts": 1},
                         {"agent": "avoid"})
     again = replay.read_data(page)
-    assert again["timeline"]["acts"] == 1 and again["summary"] == {"agent": "avoid"}
+    assert again["timeline"]["labels"] == ["a</script>"] and again["summary"] == {
+        "agent": "avoid"}
+    assert page.read_text().count("</script>") == 3
+
+
+def test_the_higher_brains_part_goes_in_without_rewriting_the_frames(tmp_path):
+    data = {"world": {"name": "w", "bounds": [0, 1, 0, 1], "obstacles": []},
+            "robot": {"name": "r", "footprint": [0, 1, 0, 1], "beams": []},
+            "frames": {"t": list(range(0, 5000, 100))}, "summary": {"brain": "PMLc"}}
+    page = replay.write_page(tmp_path / "replay.html", data)
+    head = page.read_text().split('id="run-extra"')[0]
+    replay.add_timeline(page, None, {"agent": "x"}, unseen="not seen")
+    assert page.read_text().split('id="run-extra"')[0] == head  # the run's part as it was
+    again = replay.read_data(page)
+    assert again["unseen"] == "not seen" and "timeline" not in again
+    assert again["frames"] == data["frames"] and again["summary"] == {"agent": "x"}
 
 
 def test_reading_a_page_that_is_not_a_replay_says_so(tmp_path):
@@ -92,8 +107,7 @@ def test_the_live_server_streams_what_the_run_sends_and_leaves_no_port():
         view.receive({"frames": {"t": [0, 100], "x": [0, 1], "y": [0, 1], "h": [0, 0],
                                  "stall": [0, 0], "collisions": [0, 0], "r": [500, 499]}})
         page = urllib.request.urlopen(url, timeout=10).read().decode()
-        assert json.loads(page.split('id="run-data">')[1].split("</script>")[0]) == {
-            **SCENE, "summary": {}}
+        assert replay.data_of(page) == {**SCENE, "summary": {}}
         with urllib.request.urlopen(url + "events", timeout=10) as stream:
             first = json.loads(stream.readline().decode().removeprefix("data: "))
             assert first["frames"]["t"] == [0, 100] and first["frames"]["r"] == [500, 499]

@@ -3,7 +3,8 @@
 // event stream as the run goes (live). The data format is in snarpy/view/replay.py.
 "use strict";
 (function () {
-  const RUN = JSON.parse(document.getElementById("run-data").textContent);
+  const block = (id) => JSON.parse(document.getElementById(id).textContent);
+  const RUN = Object.assign(block("run-data"), block("run-extra"));
   const LIVE = document.body.dataset.mode === "live";
   const $ = (id) => document.getElementById(id);
   const PALETTE = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b",
@@ -233,7 +234,7 @@
     const shown = timeline.events.filter((e) => e[1] === ACT).length;
     const extra = shown < timeline.acts ? ` (showing ${shown} of ${timeline.acts})` : "";
     $("act-count").textContent = brained ? `${shown} primitive acts${extra}`
-      : "no higher brain: a one-process brain";
+      : RUN.unseen || "no higher brain: a one-process brain";
     $("act-count").dataset.acts = String(shown);
     const seen = new Map();
     for (const [, kind, label] of timeline.events) {
