@@ -83,9 +83,9 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             # released, so a bad agent costs nothing (it is called off, having done nothing)
             lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=True,
                                feed_fd=watch.feed_fd)
-            watch.started()
             brain.prepare(run)
             watch.observe(brain.observe)
+            watch.started()  # the live page's address is said once nothing failed to load
             wall_start = time.monotonic()
             start(brain, run, signals, lower)
             outcome = perform(brain, run, lower, signals, progress)

@@ -95,17 +95,15 @@ class AgentWatch:
         self.timeline = Timeline(lambda: 0.0)
         self.observed = False
         self.live = None
+        self.say = say
         self.feed_fd: int | None = None
         self._read_fd: int | None = None
         self._reader = None
-        if view:
+        if view:  # aiohttp and the port are checked now; the server starts in started()
             from snarpy.view.live import LiveView
 
             self.live = LiveView(port=port, summary=title, unseen=unseen)
-            address = self.live.start()
             self._read_fd, self.feed_fd = os.pipe()
-            if say is not None:
-                say(f"live view: {address} (open it in a browser; it ends with the run)")
 
     def observe(self, add_observer: Callable[[Callable[[Any], None]], Any]) -> None:
         """Keep the timeline of a higher brain's acts and beliefs, if it can be seen:
@@ -125,12 +123,17 @@ class AgentWatch:
         return [] if self.replay else ["--no-replay"]
 
     def started(self) -> None:
-        """The lower brain has its end of the feed: read ours into the live view."""
-        if self.feed_fd is not None:
-            os.close(self.feed_fd)
-            self.feed_fd = None
-            self._reader = read_pipe(self._read_fd, self.live.receive)
-            self._read_fd = None
+        """The lower brain has its end of the feed, and the run will go: serve the live
+        page, say its address, and read our end of the feed into it."""
+        if self.feed_fd is None:
+            return
+        os.close(self.feed_fd)
+        self.feed_fd = None
+        address = self.live.start()  # a taken port fails here, before the run begins
+        if self.say is not None:
+            self.say(f"live view: {address} (open it in a browser; it ends with the run)")
+        self._reader = read_pipe(self._read_fd, self.live.receive)
+        self._read_fd = None
 
     def write(self, out_dir: str | Path, summary: dict[str, Any]) -> Path | None:
         """Put the timeline and the final ``summary`` into the lower brain's page."""

@@ -97,3 +97,14 @@ def test_a_taken_view_port_is_one_line_and_leaves_nothing(tmp_path):
     lines = result.stderr.splitlines()
     assert len(lines) == 1 and f"--view: cannot serve on 127.0.0.1:{port}" in lines[0]
     assert not (out / "summary.json").exists() and left_behind(out) == ""
+
+
+def test_a_bad_agent_with_view_is_one_line_and_serves_nothing(tmp_path):
+    bad = tmp_path / "bad.snepslog"
+    bad.write_text("this is not( snepslog\n")
+    out = tmp_path / "o"
+    result = snarpy("run", str(bad), "--view", "--out", str(out))
+    assert result.returncode == 2
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and "bad.snepslog:1:" in lines[0]  # no live view was offered
+    assert not (out / "summary.json").exists() and left_behind(out) == ""

@@ -25,6 +25,7 @@ def test_a_run_replays_with_the_higher_brains_timeline(tmp_path, page):
     first = page.canvas()
     page.find("play").click()
     assert page.wait_for(lambda: page.canvas() != first)
+    page.find("play").click()  # pause: a click on the timeline jumps, and playing goes on
     page.click_timeline(0.5)  # the middle of the timeline is the middle of the run
     t = page.driver.execute_script("return window.snarpyPlayer.t") / 1000
     assert abs(t - summary["sim_seconds"] / 2) < 0.5
