@@ -173,7 +173,7 @@ def test_a_send_blocked_on_a_full_queue_ends_when_the_receiver_dies(prefix, peer
         time.sleep(0.3)
         assert thread.is_alive() and not outcome  # blocked: the peer is not receiving
         os.kill(peer.proc.pid, signal.SIGKILL)
-        thread.join(timeout=2)
+        thread.join(timeout=30)  # a busy machine may be slow to run it, not wrong
         assert not thread.is_alive(), "the blocked send never noticed the peer's death"
         assert isinstance(outcome[0], robotipc.PeerGone)
     peer.finish()

@@ -25,7 +25,13 @@ def read_until(fd: int, marker: bytes, timeout: float = 30) -> bytes:
 
 def test_ctrl_c_stops_an_endless_perform_and_the_prompt_comes_back(tmp_path):
     agent = tmp_path / "loop.snepslog"
-    agent.write_text("ActPlan(spin, snsequence(believe(turned(yes)), spin)).\n")
+    agent.write_text("ActPlan(spin, snsequence(believe(turned(yes)), snsequence(started, "
+                     "spin))).\n")
+    # its PMLa (loaded beside it) says once that the endless act is going, having believed
+    (tmp_path / "loop.py").write_text(
+        "from snarpy.pml import primaction\n\n\n@primaction\ndef started(kl):\n"
+        "    if not hasattr(started, 'said'):\n        started.said = True\n"
+        "        print('spinning', flush=True)\n")
     pid, fd = pty.fork()
     if pid == 0:  # the child: snarpy kl on this terminal, as a person starts it
         signal.signal(signal.SIGINT, signal.SIG_DFL)  # even if this suite runs in background
@@ -33,7 +39,7 @@ def test_ctrl_c_stops_an_endless_perform_and_the_prompt_comes_back(tmp_path):
     try:
         read_until(fd, b": ")
         os.write(fd, b"perform spin\n")
-        time.sleep(1.0)  # well into the endless act
+        read_until(fd, b"spinning")  # well into the endless act
         os.write(fd, b"\x03")  # Ctrl-C
         read_until(fd, b"interrupted\r\n: ")  # and the prompt is back
         os.write(fd, b"turned(?w)?\n")

@@ -4,18 +4,22 @@
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
-import time
+from pathlib import Path
 
 import pytest
 from support import wait_until
+
+from snarpy.resources import data_dir
 
 # This session's runs use queues of their own, so the leak check sees only what this
 # suite started, even with another suite (or a user's run) going on beside it.
 PREFIX = f"snarpyrun{os.getpid()}"
 ROOT_ENV = {**os.environ, "PYTHONUNBUFFERED": "1", "SNARPY_PREFIX": PREFIX}
+AVOID = data_dir("examples") / "avoid" / "avoid.snepslog"
 
 
 def snarpy(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -75,20 +79,29 @@ def helpers_of(launcher: int) -> list[str]:
 
 @pytest.fixture
 def start_run(clean_after):
-    """Start an endless run (avoid, or ``agent``); wait until both brains and both
-    helpers are up."""
+    """Start an endless avoid run; return once the agent has acted and moved the robot
+    (its PMLa says so: driving_avoid.py), so both brains and both helpers are up."""
     started: list[subprocess.Popen] = []
 
-    def start(out, agent: str = "avoid") -> subprocess.Popen:
+    def start(out) -> subprocess.Popen:
+        agent = out.with_name(f"{out.name}-agent")
+        agent.mkdir()
+        (agent / "avoid.snepslog").write_text(AVOID.read_text())
+        shutil.copy(Path(__file__).with_name("driving_avoid.py"), agent / "avoid.py")
+        driving = agent / "driving"
         proc = subprocess.Popen(
-            [sys.executable, "-m", "snarpy", "run", agent, "--duration", "100000", "--out",
-             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ROOT_ENV,
+            [sys.executable, "-m", "snarpy", "run", str(agent / "avoid.snepslog"),
+             "--duration", "100000", "--out", str(out)], stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True,
+            env={**ROOT_ENV, "SNARPY_TEST_DRIVING": str(driving)},
             # as at a terminal, even if this test runs with SIGINT ignored (a background job)
             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         )
         started.append(proc)
-        assert wait_until(lambda: len(helpers_of(proc.pid)) == 2, timeout=60)
-        time.sleep(1.0)  # the helpers have met, and the agent is acting by now
+        wait_until(lambda: driving.exists() or proc.poll() is not None, timeout=120)
+        if proc.poll() is not None or not driving.exists():
+            proc.kill()
+            pytest.fail(f"the agent never moved the robot: {proc.communicate(timeout=60)}")
         return proc
 
     yield start
