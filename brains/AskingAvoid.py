@@ -12,7 +12,7 @@ Options (``--set KEY=VALUE``): q1, q2 (the reasoner's queues, 500 and 501), back
 or direct), prefix (queue-name prefix).
 """
 
-from snarpy.reasoner import Client
+from snarpy.pml.reasoner_protocol import Client
 from snarpy.sim import Brain
 
 MOVES = {  # translate, rotate: Avoid's four motions

@@ -91,20 +91,20 @@ def _run(args: argparse.Namespace) -> int:
     """``snarpy run``: the launcher does the run; this shows its progress and its end."""
     from snarpy import launcher
 
-    if args.reasoner or args.brain:
-        from snarpy import asking
+    if args.reasoner or args.brain:  # the second architecture: a brain in charge asks
+        from snarpy.asking import reasoner_brain
 
         if args.kl != "snarpy":
             raise SnarpyError("--kl sneps runs an agent in SNePS 2.8; --brain and --reasoner "
                               "ask snarpy's own KL")
-
-        return asking.run_from_args(args)
-    if args.agent is None and args.higher is None:
+        brain = reasoner_brain(args)
+    elif args.agent is None and args.higher is None:
         raise SnarpyError("snarpy run needs an AGENT (avoid, chacha, a .snepslog, .lisp or "
                           ".pl file), --higher 'CMD ARGS...', or --brain BRAIN --reasoner FILE")
-    remember = args.remember or (1000 if args.summarise else None)
-    brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher,
-                                  remember=remember, summarise=args.summarise, kl=args.kl)
+    else:
+        remember = args.remember or (1000 if args.summarise else None)
+        brain = launcher.higher_brain(args.agent, act=args.act, higher=args.higher,
+                                      remember=remember, summarise=args.summarise, kl=args.kl)
     out = args.out or str(Path("runs") / f"{brain.name}-{Path(args.world).stem}")
     show = None
     if sys.stderr.isatty() and not args.json:
@@ -140,6 +140,9 @@ def _print_run(summary: dict, out: str) -> None:
     if "primitive_acts" in summary:
         acts = ", ".join(f"{n} {name}" for name, n in summary["primitive_acts"].items())
         print(f"  primitive acts: {acts or 'none'}")
+    elif "reasoner_file" in summary:  # the brain in charge asked a reasoner
+        print(f"  reasoner {summary['reasoner_file']}: {summary.get('asks', 0)} asks, "
+              f"{summary.get('reasoner_ms_per_request', 0)} ms a request")
     else:  # a higher brain in another process: what it asked of the robot
         asked = ", ".join(f"{n} {word}" for word, n in summary.get("directives", {}).items())
         print(f"  directives: {asked or 'none'}")

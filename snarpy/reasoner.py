@@ -4,7 +4,9 @@
 serves it as agent 0 of a robotipc bridge; a lower brain in charge (agent 1) tells it
 what it perceives and asks what to do, as the paper's "Pyro simply waits for a response,
 and continues". The requests and replies (TELL, ASK, ASKIF, RETRACT, PERFORM, STOP, BYE)
-are written down once, in ``snarpy.pml.reasoner_protocol``. ``Client`` hides them::
+are written down once, in ``snarpy.pml.reasoner_protocol``, with ``Client``, which hides
+them (it lives there, so a lower brain reaches it without the KL's side; it is also
+``snarpy.reasoner.Client``)::
 
     from snarpy.reasoner import Client
 
@@ -30,14 +32,7 @@ from snarpy import robotipc
 from snarpy.errors import SnarpyError
 from snarpy.kl import KL, Statement, Term
 from snarpy.pml import numbers
-from snarpy.pml.reasoner_protocol import (
-    ReasonerError,
-    error_reply,
-    parse_reply,
-    reply,
-    request,
-    split_request,
-)
+from snarpy.pml.reasoner_protocol import Client, ReasonerError, error_reply, reply, split_request
 
 __all__ = ["Client", "Reasoner", "ReasonerError", "serve_file"]
 
@@ -175,101 +170,6 @@ def _where(text: str, st: Statement) -> str:
     word = st.command or line.strip().split(" ")[0]
     column = line.find(word) + 1 if word and word in line else 1
     return f"{st.line}:{column}"
-
-
-class Client:
-    """A lower brain's side of the reasoner protocol (agent 1 of the bridge).
-
-    Give a bridge already open as agent 1, or the queue numbers to open one (``backend``
-    and ``prefix`` as for ``robotipc.open_bridge``). Each method sends one request and
-    waits for its reply; a refusal raises ``ReasonerError`` with the reasoner's words.
-    """
-
-    def __init__(self, q1: int = 500, q2: int = 501, backend: str = "mqi",
-                 prefix: str = robotipc.DEFAULT_PREFIX,
-                 bridge: robotipc.Bridge | None = None) -> None:
-        self.owns_bridge = bridge is None
-        self.bridge = bridge or robotipc.open_bridge(1, q1, q2, backend=backend, prefix=prefix)
-        self._performing = False
-        self._performed: list[str] | None = None
-
-    def tell(self, text: str) -> list[str]:
-        """Assert SNePSLOG (``.`` or ``!`` ends each wff); returns what ``!`` derived."""
-        return self._call("TELL", text)
-
-    def ask(self, query: str) -> list[str]:
-        """The answers to a query (``?`` optional), as SNePSLOG wffs."""
-        return self._call("ASK", query)
-
-    def askif(self, wff: str) -> str:
-        """``"yes"``, ``"no"``, ``"unknown"`` or ``"both"`` for a closed wff."""
-        return self._call("ASKIF", wff)[0]
-
-    def retract(self, wff: str) -> list[str]:
-        """Retract matching hypotheses; returns what stopped being believed."""
-        return self._call("RETRACT", wff)
-
-    def perform(self, act: str, wait: bool = True) -> str | None:
-        """Perform an act; returns ``"N acts (why it ended)"``. With ``wait=False`` it
-        returns at once: ask meanwhile, then ``finish()`` (or ``stop()``) for the result."""
-        if not wait:
-            self.bridge.send(request("PERFORM", act))
-            self._performing, self._performed = True, None
-            return None
-        return self._call("PERFORM", act)[0]
-
-    def stop(self) -> str | None:
-        """End a running performance after its current act; returns its result."""
-        self._call("STOP")
-        return self.finish() if self._performing or self._performed else None
-
-    def finish(self) -> str:
-        """Wait for a performance started with ``wait=False``; returns its result."""
-        while self._performed is None:
-            self._take(self.bridge.receive(), "PERFORM")
-        lines, self._performed, self._performing = self._performed, None, False
-        return lines[0]
-
-    def close(self) -> None:
-        """Say BYE (the reasoner stops serving) and close the bridge if this client opened it."""
-        try:
-            if self._performing:
-                self.stop()
-            self._call("BYE")
-        except (robotipc.RobotIPCError, ReasonerError):
-            pass  # the reasoner is gone, or an interrupted request's reply came first
-        finally:
-            if self.owns_bridge:
-                self.bridge.shutdown()
-
-    def __enter__(self) -> Client:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def _call(self, kind: str, text: str = "") -> list[str]:
-        self.bridge.send(request(kind, text))
-        while True:
-            lines = self._take(self.bridge.receive(), kind)
-            if lines is not None:
-                return lines
-
-    def _take(self, message: str, kind: str) -> list[str] | None:
-        answer = parse_reply(message)
-        if answer.kind == "PERFORM" and kind != "PERFORM" and self._performing:
-            if answer.error is not None:
-                self._performing = False
-                raise ReasonerError(f"PERFORM refused: {answer.error}")
-            self._performed = list(answer.lines)  # the performance ended meanwhile
-            return None
-        if answer.kind != kind:
-            raise ReasonerError(f"expected the reply to {kind}, got one to {answer.kind}")
-        if answer.error is not None:
-            raise ReasonerError(answer.error)
-        if kind == "PERFORM":
-            self._performed = list(answer.lines)
-        return list(answer.lines)
 
 
 def serve_file(path: str | Path, q1: int, q2: int, backend: str = "mqi",

@@ -1,4 +1,6 @@
-"""Where the bundled data and the mqI helper are, in a checkout or an installed wheel.
+"""Where the bundled data and the mqI helper are, in a checkout or an installed wheel, and
+which file a brain's name means (``resolve_brain``: both the simulator and the launcher's
+side ask, so it lives below both).
 
 ``brains/``, ``worlds/`` and ``examples/`` sit at the top of the source checkout so
 users can read and edit them; a wheel carries copies inside the package. In an
@@ -12,6 +14,8 @@ from __future__ import annotations
 import importlib.resources
 import os
 from pathlib import Path
+
+from snarpy.errors import SnarpyError
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 _CHECKOUT = _PACKAGE_DIR.parent
@@ -50,3 +54,24 @@ def mqi_path() -> Path | None:
         if place.is_file() and os.access(place, os.X_OK):
             return place
     return None
+
+
+def resolve_brain(name_or_path: str | Path) -> Path:
+    """A bundled brain's file by name (``Avoid``), or the given path to a ``.py`` file."""
+    text = str(name_or_path)
+    candidate = Path(text).expanduser()
+    if candidate.suffix or "/" in text:
+        if not candidate.is_file():
+            raise SnarpyError(f"{candidate}: no such brain file")
+        return candidate
+    bundled = data_dir("brains")
+    for path in bundled.glob("*.py"):
+        if path.stem.lower() == text.lower():
+            return path
+    names = ", ".join(brain_names())
+    raise SnarpyError(f"no bundled brain '{text}' (bundled: {names}; or give a path)")
+
+
+def brain_names() -> list[str]:
+    """The bundled brains' names (``brains/*.py``), sorted."""
+    return sorted(p.stem for p in data_dir("brains").glob("*.py") if not p.stem.startswith("_"))

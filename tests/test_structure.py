@@ -60,12 +60,7 @@ ALLOWED = {
 
 # Imports that break the layering today, each to be removed by the engineer named; this
 # list may only shrink (the test fails when one of them is gone, so it gets deleted here).
-KNOWN_UPWARD = {
-    # reasoner: the Client a lower brain asks with lives beside the KL server
-    ("brains.AskingAvoid", "snarpy.reasoner"),
-    # reasoner: finding a brain's file is the SAL's; the launcher side should not import it
-    ("snarpy.asking", "snarpy.sim.loader"),
-}
+KNOWN_UPWARD: set[tuple[str, str]] = set()
 
 
 def module_files() -> dict[str, Path]:

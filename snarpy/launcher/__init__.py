@@ -10,6 +10,10 @@ one of two kinds behind one small interface (``HigherBrain``):
   the bridge in its environment (``SNARPY_MQI``, ``SNARPY_AGENT``, ``SNARPY_Q1``,
   ``SNARPY_Q2``, ``SNARPY_PREFIX``, ``SNARPY_SEED``: see ``snarpy.launcher.higher``).
 
+The paper's second architecture is one more kind: ``snarpy.asking.ReasonerBrain``, a KL
+served to a lower brain in charge that asks it (``snarpy run --brain B --reasoner FILE``;
+the lower brain's brain is then B, not PMLc: ``HigherBrain.lower_brain``).
+
 A run is three steps: ``start`` (everything checked first, then the lower brain, then the
 higher brain; the lower brain loads, gated, while the higher brain loads), ``perform``
 (the higher brain does its work until it is done, the lower brain reaches
@@ -43,7 +47,7 @@ from snarpy import robotipc
 from snarpy.errors import SnarpyError
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
 from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain
-from snarpy.launcher.runs import OUTPUTS, Run, _queue_ids
+from snarpy.launcher.runs import OUTPUTS, Run
 from snarpy.launcher.signals import Interrupted, Signals
 
 if TYPE_CHECKING:
@@ -52,7 +56,7 @@ if TYPE_CHECKING:
 __all__ = [
     "END_TIMEOUT_S", "KLS", "OUTPUTS", "START_TIMEOUT_S", "STOPPED", "ChildBrain",
     "HigherBrain", "Interrupted", "KLBrain", "LowerBrain", "Progress", "Run", "Signals",
-    "_queue_ids", "finish", "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
+    "finish", "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
 ]
 
 # How a run a user stopped ends (Ctrl-C, SIGTERM), and the words for it.
@@ -78,12 +82,18 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
     with Signals() as signals:
         lower = watch = None
         try:
-            watch = AgentWatch(run.replay, run.view, run.view_port, {"agent": run.name}, say)
+            watch = AgentWatch(run.replay, run.view, run.view_port, {"agent": run.name}, say,
+                               **({"unseen": brain.unseen} if brain.unseen else {}))
             # the lower brain loads while the higher brain does; it waits, gated, until
-            # released, so a bad agent costs nothing (it is called off, having done nothing)
-            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=True,
-                               feed_fd=watch.feed_fd)
-            brain.prepare(run)
+            # released, so a bad agent costs nothing (it is called off, having done nothing).
+            # Only PMLc waits at a gate: another lower brain starts once this brain loaded.
+            gated = brain.lower_brain == "PMLc"
+            if not gated:
+                brain.prepare(run)
+            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=gated,
+                               brain=brain.lower_brain, feed_fd=watch.feed_fd)
+            if gated:
+                brain.prepare(run)
             watch.observe(brain.observe)
             watch.started()  # the live page's address is said once nothing failed to load
             wall_start = time.monotonic()

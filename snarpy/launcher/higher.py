@@ -3,7 +3,8 @@
 ``HigherBrain`` is what the launcher needs of a higher brain: ``prepare`` (everything that
 can be checked before a process starts), ``start`` (once the lower brain is starting),
 ``perform`` (its work, until it ends or the run must), ``report`` (its keys for
-summary.json) and ``close`` (nothing of it left, however the run ended).
+summary.json) and ``close`` (nothing of it left, however the run ended); its
+``lower_brain`` is the brain process B runs (PMLc, which takes the directives).
 
 - ``KLBrain``: a ``.snepslog`` agent, performed by the KL in this process with its PMLa
   acts and PMLb, over this process's own bridge (agent 0). It ends the run: when its act
@@ -79,6 +80,9 @@ class HigherBrain:
     """What the launcher needs of a higher brain (see the module's docstring)."""
 
     name: str
+    lower_brain = "PMLc"  # the lower brain's brain (``snarpy.sim BRAIN``): directives' end
+    unseen: str | None = None  # why its acts cannot be seen on the run's pages (None: the
+    # watch's own words, if ``observe`` gives no clock)
 
     def prepare(self, run: Run) -> None:
         """Check and load what needs no process: a bad brain costs nothing."""

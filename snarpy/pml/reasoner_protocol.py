@@ -6,7 +6,8 @@ robotipc subsystem to query the external system. Pyro simply waits for a respons
 continues." Here the external system is a KL served by ``snarpy reasoner FILE.snepslog``
 (``snarpy.reasoner``) as **agent 0** of a robotipc bridge; the brain that asks is
 **agent 1**. This page is the whole protocol; with the bridge protocol (``mqi/PROTOCOL.md``)
-it is all a client in another language needs.
+it is all a client in another language needs. ``Client`` (at the end) is the Python one,
+for a lower brain: it needs only robotipc, never the KL.
 
 Requests
 --------
@@ -64,6 +65,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from snarpy import robotipc
 from snarpy.errors import SnarpyError
 
 #: Request words, in the order this page describes them.
@@ -121,3 +123,98 @@ def parse_reply(message: str) -> Reply:
     if word != "END" or kind not in REQUESTS:
         raise ReasonerError(f"not a reasoner reply: {message[:80]!r}")
     return Reply(kind, tuple(lines))
+
+
+class Client:
+    """A lower brain's side of the reasoner protocol (agent 1 of the bridge).
+
+    Give a bridge already open as agent 1, or the queue numbers to open one (``backend``
+    and ``prefix`` as for ``robotipc.open_bridge``). Each method sends one request and
+    waits for its reply; a refusal raises ``ReasonerError`` with the reasoner's words.
+    """
+
+    def __init__(self, q1: int = 500, q2: int = 501, backend: str = "mqi",
+                 prefix: str = robotipc.DEFAULT_PREFIX,
+                 bridge: robotipc.Bridge | None = None) -> None:
+        self.owns_bridge = bridge is None
+        self.bridge = bridge or robotipc.open_bridge(1, q1, q2, backend=backend, prefix=prefix)
+        self._performing = False
+        self._performed: list[str] | None = None
+
+    def tell(self, text: str) -> list[str]:
+        """Assert SNePSLOG (``.`` or ``!`` ends each wff); returns what ``!`` derived."""
+        return self._call("TELL", text)
+
+    def ask(self, query: str) -> list[str]:
+        """The answers to a query (``?`` optional), as SNePSLOG wffs."""
+        return self._call("ASK", query)
+
+    def askif(self, wff: str) -> str:
+        """``"yes"``, ``"no"``, ``"unknown"`` or ``"both"`` for a closed wff."""
+        return self._call("ASKIF", wff)[0]
+
+    def retract(self, wff: str) -> list[str]:
+        """Retract matching hypotheses; returns what stopped being believed."""
+        return self._call("RETRACT", wff)
+
+    def perform(self, act: str, wait: bool = True) -> str | None:
+        """Perform an act; returns ``"N acts (why it ended)"``. With ``wait=False`` it
+        returns at once: ask meanwhile, then ``finish()`` (or ``stop()``) for the result."""
+        if not wait:
+            self.bridge.send(request("PERFORM", act))
+            self._performing, self._performed = True, None
+            return None
+        return self._call("PERFORM", act)[0]
+
+    def stop(self) -> str | None:
+        """End a running performance after its current act; returns its result."""
+        self._call("STOP")
+        return self.finish() if self._performing or self._performed else None
+
+    def finish(self) -> str:
+        """Wait for a performance started with ``wait=False``; returns its result."""
+        while self._performed is None:
+            self._take(self.bridge.receive(), "PERFORM")
+        lines, self._performed, self._performing = self._performed, None, False
+        return lines[0]
+
+    def close(self) -> None:
+        """Say BYE (the reasoner stops serving) and close the bridge if this client opened it."""
+        try:
+            if self._performing:
+                self.stop()
+            self._call("BYE")
+        except (robotipc.RobotIPCError, ReasonerError):
+            pass  # the reasoner is gone, or an interrupted request's reply came first
+        finally:
+            if self.owns_bridge:
+                self.bridge.shutdown()
+
+    def __enter__(self) -> Client:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _call(self, kind: str, text: str = "") -> list[str]:
+        self.bridge.send(request(kind, text))
+        while True:
+            lines = self._take(self.bridge.receive(), kind)
+            if lines is not None:
+                return lines
+
+    def _take(self, message: str, kind: str) -> list[str] | None:
+        answer = parse_reply(message)
+        if answer.kind == "PERFORM" and kind != "PERFORM" and self._performing:
+            if answer.error is not None:
+                self._performing = False
+                raise ReasonerError(f"PERFORM refused: {answer.error}")
+            self._performed = list(answer.lines)  # the performance ended meanwhile
+            return None
+        if answer.kind != kind:
+            raise ReasonerError(f"expected the reply to {kind}, got one to {answer.kind}")
+        if answer.error is not None:
+            raise ReasonerError(answer.error)
+        if kind == "PERFORM":
+            self._performed = list(answer.lines)
+        return list(answer.lines)

@@ -1,4 +1,5 @@
-"""Finding and importing brain files: a bundled brain by name, or any ``.py`` by path."""
+"""Importing brain files: a bundled brain by name, or any ``.py`` by path (finding the file
+is ``snarpy.resources.resolve_brain``'s, which the launcher's side uses too)."""
 
 from __future__ import annotations
 
@@ -7,29 +8,8 @@ import inspect
 from pathlib import Path
 
 from snarpy.errors import SnarpyError
-from snarpy.resources import data_dir
+from snarpy.resources import resolve_brain
 from snarpy.sim.brain import Brain
-
-
-def resolve_brain(name_or_path: str | Path) -> Path:
-    """A bundled brain's file by name (``Avoid``), or the given path to a ``.py`` file."""
-    text = str(name_or_path)
-    candidate = Path(text).expanduser()
-    if candidate.suffix or "/" in text:
-        if not candidate.is_file():
-            raise SnarpyError(f"{candidate}: no such brain file")
-        return candidate
-    bundled = data_dir("brains")
-    for path in bundled.glob("*.py"):
-        if path.stem.lower() == text.lower():
-            return path
-    names = ", ".join(brain_names())
-    raise SnarpyError(f"no bundled brain '{text}' (bundled: {names}; or give a path)")
-
-
-def brain_names() -> list[str]:
-    """The bundled brains' names (``brains/*.py``), sorted."""
-    return sorted(p.stem for p in data_dir("brains").glob("*.py") if not p.stem.startswith("_"))
 
 
 def load_brain(name_or_path: str | Path) -> type[Brain]:

@@ -103,7 +103,7 @@ def _check(agent: str, brain: bool, worlds: Sequence[str], robots: Sequence[str]
     from snarpy.sim.world import load_world
 
     if brain:
-        from snarpy.sim.loader import resolve_brain
+        from snarpy.resources import resolve_brain
 
         resolve_brain(agent)
     else:

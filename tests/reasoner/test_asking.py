@@ -147,14 +147,17 @@ def test_killing_the_lower_brain_ends_the_run_with_one_line_and_leaves_nothing(c
     assert len(err.strip().splitlines()) == 1 and "lower brain" in err
 
 
-def test_ctrl_c_ends_both_keeps_the_outputs_and_leaves_nothing(clean_after):
+@pytest.mark.parametrize(("sig", "status", "ended"), [
+    (signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")])
+def test_ctrl_c_or_sigterm_ends_both_keeps_the_outputs_and_leaves_nothing(
+        clean_after, sig, status, ended):
     out = clean_after / "stopped"
     launcher = start_driving(out, "--json")
-    launcher.send_signal(signal.SIGINT)
+    launcher.send_signal(sig)
     printed, err = launcher.communicate(timeout=60)
-    assert launcher.returncode == 130, err
+    assert launcher.returncode == status, err
     summary = json.loads(printed)
-    assert summary["ended"] == "interrupted" and summary["reasoner_ended"] == "interrupted"
+    assert summary["ended"] == ended and summary["reasoner_ended"] == ended
     assert 0 < summary["sim_seconds"] < 600 and summary["asks"] > 0
     assert (out / "trajectory.png").is_file()
 
@@ -186,10 +189,29 @@ def test_ctrl_c_while_the_brain_starts_is_interrupted_in_one_line(clean_after):
         assert lines == ["snarpy: interrupted"]
 
 
-def test_it_needs_a_brain_and_not_an_agent_too():
-    assert "needs --brain" in snarpy("run", "--reasoner", str(RULES)).stderr
-    assert "not both" in snarpy("run", "avoid", "--brain", "AskingAvoid", "--reasoner",
-                                str(RULES)).stderr
+@pytest.mark.parametrize(("args", "said"), [
+    (("--reasoner", str(RULES)), "--reasoner FILE needs --brain BRAIN"),
+    (("--brain", "AskingAvoid"), "--brain AskingAvoid needs --reasoner FILE"),
+    (("avoid", "--brain", "AskingAvoid", "--reasoner", str(RULES)), "not both: 'avoid'"),
+    (("--brain", "AskingAvoid", "--reasoner", str(RULES), "--remember"), "--remember is for"),
+    (("--brain", "AskingAvoid", "--reasoner", str(RULES), "--higher", "sbcl"), "--higher is"),
+    (("--brain", "NoSuchBrain", "--reasoner", str(RULES)), "no bundled brain 'NoSuchBrain'"),
+])
+def test_a_mixed_up_command_is_one_line_and_starts_nothing(clean_after, args, said):
+    result = snarpy("run", *args, "--out", str(clean_after / "never"))
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1 and said in result.stderr
+    assert not (clean_after / "never" / "summary.json").exists()
+
+
+def test_the_python_api_runs_it_with_the_launchers_options(clean_after):
+    from snarpy.asking import run_asking
+
+    summary = run_asking("AskingAvoid", RULES, world="walls", duration=5, seed=2,
+                         out_dir=clean_after / "api", prefix=PREFIX)
+    assert summary["ended"] == "duration" and summary["agent"] == "AskingAvoid"
+    assert summary["requests"]["ASK"] == 50 and summary["reasoner_ended"] == "bye"
+    assert json.loads((clean_after / "api" / "summary.json").read_text()) == summary
 
 
 def _cmd(pid: str) -> str:
@@ -197,3 +219,10 @@ def _cmd(pid: str) -> str:
         return open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode()
     except OSError:
         return ""
+
+
+def test_the_readme_shows_the_asking_brain_as_it_is():
+    brain = (data_dir("brains") / "AskingAvoid.py").read_text()
+    code = brain[brain.index("from snarpy.pml.reasoner_protocol"):]
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
+    assert f"```python\n{code}```" in readme
