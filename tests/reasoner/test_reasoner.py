@@ -3,24 +3,32 @@ its own mqI helper, and a Client (agent 1) in the test's, with another."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from support import require
 
 from snarpy.reasoner import Client, ReasonerError
+from snarpy.resources import data_dir, mqi_path
 
 HERE = Path(__file__).resolve().parent
+
+
+def serve(prefix: str) -> subprocess.Popen:
+    """``snarpy reasoner`` serving session.snepslog on queues 700 and 701."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "reasoner", str(HERE / "session.snepslog"),
+         "--q1", "700", "--q2", "701", "--prefix", prefix],
+        stderr=subprocess.PIPE, text=True)
 
 
 @pytest.fixture
 def session(prefix):
     """A reasoner serving session.snepslog, and a client connected to it."""
-    server = subprocess.Popen(
-        [sys.executable, "-m", "snarpy", "reasoner", str(HERE / "session.snepslog"),
-         "--q1", "700", "--q2", "701", "--prefix", prefix],
-        stderr=subprocess.PIPE, text=True)
+    server = serve(prefix)
     client = Client(700, 701, prefix=prefix)
     try:
         yield client, server
@@ -106,3 +114,46 @@ def test_a_bad_file_is_one_line_and_no_bridge(prefix, tmp_path):
     assert done.returncode == 2
     assert "serving" not in done.stderr
     assert done.stderr.strip().splitlines()[-1].startswith(f"snarpy: error: {bad}:2:10: expected")
+
+
+PROLOG_BRAIN = """
+:- use_module('{clients}/robotipc.pl').
+:- use_module('{clients}/reasoner.pl').
+:- initialization(main, main).
+
+show(Lines) :- forall(member(Line, Lines), writeln(Line)).
+
+main :-
+    robotipc:initialize([agent(1), q1(700), q2(701), prefix('{prefix}'), mqi('{mqi}')]),
+    kl_ask("mortal(?x)?", Mortal), show(Mortal),
+    kl_tell("man(plato)!", Derived), show(Derived),
+    kl_askif("mortal(hermes)", Verdict), writeln(Verdict),
+    kl_perform("count3", Done), writeln(Done),
+    kl_retract("man(plato)", Lost), length(Lost, N), writeln(lost(N)),
+    catch(kl_ask("mortal(?x", _), reasoner(refused(Why)), (write('refused: '), writeln(Why))),
+    kl_bye,
+    robotipc:shutdown.
+"""
+
+
+def test_a_prolog_brain_speaks_it_too(prefix, tmp_path):
+    require(shutil.which("swipl") is not None, "SWI-Prolog", "apt-get install swi-prolog-nox")
+    brain = tmp_path / "asks.pl"
+    brain.write_text(PROLOG_BRAIN.format(clients=data_dir("clients") / "prolog",
+                                         prefix=prefix, mqi=mqi_path()))
+    server = serve(prefix)
+    try:
+        done = subprocess.run(["swipl", str(brain)], capture_output=True, text=True,
+                              timeout=120)
+        assert done.returncode == 0, done.stderr
+        said = done.stdout.splitlines()
+        assert said[:4] == ["mortal(socrates)", "~mortal(zeus)", "mortal(plato)", "unknown"]
+        assert said[4].endswith(" acts (done)"), said
+        assert said[5] == "lost(2)"  # man(plato), and mortal(plato) that rested on it
+        assert said[6].startswith("refused: <ask>:1:") and "expected" in said[6]
+        assert server.wait(timeout=30) == 0
+        assert "requests answered (bye)" in server.stderr.read()
+    finally:
+        if server.poll() is None:
+            server.kill()
+            server.wait()
