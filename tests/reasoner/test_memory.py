@@ -140,3 +140,21 @@ def test_a_bad_bound_is_one_clear_line(bad, tmp_path):
     result = snarpy("run", "avoid", "--remember", bad, "--out", str(tmp_path))
     assert result.returncode == 2
     assert "--remember" in result.stderr
+
+
+def test_a_run_that_does_not_remember_leaves_no_old_belief_file(tmp_path):
+    out = tmp_path / "o"
+    assert snarpy("run", "avoid", "--duration", "2", "--remember", "--out", str(out)
+                  ).returncode == 0
+    assert (out / "beliefs.snepslog").is_file()
+    again = snarpy("run", "avoid", "--duration", "2", "--out", str(out))
+    assert again.returncode == 0 and "beliefs.snepslog" not in again.stdout
+    assert not (out / "beliefs.snepslog").exists()  # the out dir holds this run's only
+
+
+def test_remembering_is_the_kls_so_a_foreign_brain_is_told(tmp_path):
+    result = snarpy("run", "--higher", "sbcl --script brain.lisp", "--remember",
+                    "--out", str(tmp_path))
+    assert result.returncode == 2
+    assert result.stderr.strip() == ("snarpy: error: --remember is the KL's episodic memory; "
+                                     "a --higher program keeps its own")
