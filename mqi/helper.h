@@ -97,7 +97,7 @@ struct helper {
 	/* zmq: -l (bind) or -c (connect) ENDPOINT, -k KEYFILE; the socket and its peer */
 	const char *endpoint, *keyfile;
 	bool listen, bound;
-	void *zctx, *zsock;
+	void *zctx, *zsock, *zmon;    /* zmon: the socket's handshake failures */
 	unsigned char route[256], peer_route[256]; /* the sender of the frame being taken */
 	size_t route_len, peer_route_len;
 	struct buf out_msg;           /* the message a SEND is putting on the queue */

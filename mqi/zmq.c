@@ -17,6 +17,20 @@
 
 #define ZMQ_FRAME 8192 /* the largest frame on a zmq link; longer messages are split */
 #define LINGER_MS 500  /* how long closing may take to get the bye out */
+#define MONITOR "inproc://mqi-handshakes"
+#define KEY_MISMATCH "the handshake with the other side failed: the two sides have " \
+	"different keys (-k), or only one of them has a key"
+
+/* Read and drop the rest of a multi-part message. */
+static void skip_parts_of(void *socket)
+{
+	int more = 0;
+	size_t len = sizeof more;
+	while (zmq_getsockopt(socket, ZMQ_RCVMORE, &more, &len) == 0 && more) {
+		char junk[64];
+		zmq_recv(socket, junk, sizeof junk, ZMQ_DONTWAIT);
+	}
+}
 
 static _Noreturn void zfail(struct helper *h, const char *what)
 {
@@ -90,6 +104,33 @@ int zmq_make_keyfile(const char *path)
 	return fclose(f) == 0 ? 0 : 1;
 }
 
+/* A failed handshake is the only sign ZeroMQ gives of a key that does not match (the
+ * other side drops the connection and the connector retries for ever), so the socket's
+ * monitor reports those events to us. */
+static void zmq_watch_handshakes(struct helper *h)
+{
+	int events = ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL |
+		     ZMQ_EVENT_HANDSHAKE_FAILED_AUTH;
+	if (zmq_socket_monitor(h->zsock, MONITOR, events) < 0 ||
+	    !(h->zmon = zmq_socket(h->zctx, ZMQ_PAIR)) || zmq_connect(h->zmon, MONITOR) < 0)
+		zfail(h, "cannot watch the handshakes of");
+}
+
+/* Before any peer was accepted, a failed handshake ends the wait for one: the keys do
+ * not match, and waiting longer cannot mend that.  Once a run is on, another client's
+ * failed handshake is none of its business. */
+static void zmq_take_handshake_events(struct helper *h)
+{
+	char event[6];
+	while (zmq_recv(h->zmon, event, sizeof event, ZMQ_DONTWAIT) >= 0) {
+		skip_parts_of(h->zmon); /* the endpoint's address */
+		if (!h->peer.known) {
+			h->peer.known = h->peer.gone = true;
+			h->peer.gone_why = KEY_MISMATCH;
+		}
+	}
+}
+
 static void zmq_open(struct helper *h)
 {
 	h->zctx = zmq_ctx_new();
@@ -110,6 +151,7 @@ static void zmq_open(struct helper *h)
 	}
 	if (h->keyfile)
 		zmq_curve(h);
+	zmq_watch_handshakes(h);
 	umask(077); /* an ipc:// socket file only this user may connect to */
 	if (h->listen ? zmq_bind(h->zsock, h->endpoint) : zmq_connect(h->zsock, h->endpoint))
 		zfail(h, h->listen ? "cannot listen on" : "cannot connect to");
@@ -120,16 +162,6 @@ static void zmq_open(struct helper *h)
 	h->in_size = h->out_size = ZMQ_FRAME;
 }
 
-/* Read and drop the rest of a multi-part message. */
-static void skip_parts(struct helper *h)
-{
-	int more = 0;
-	size_t len = sizeof more;
-	while (zmq_getsockopt(h->zsock, ZMQ_RCVMORE, &more, &len) == 0 && more) {
-		char junk[64];
-		zmq_recv(h->zsock, junk, sizeof junk, ZMQ_DONTWAIT);
-	}
-}
 
 static ssize_t zmq_recv_frame(struct helper *h, char *buf, size_t cap)
 {
@@ -143,7 +175,7 @@ static ssize_t zmq_recv_frame(struct helper *h, char *buf, size_t cap)
 		int n = zmq_recv(h->zsock, buf, cap, ZMQ_DONTWAIT);
 		if (n < 0 && !h->listen)
 			return -1;
-		skip_parts(h);
+		skip_parts_of(h->zsock);
 		if (n >= 0 && (size_t)n <= cap)
 			return n;
 		/* a frame larger than any we send, or a routing id alone: not ours, dropped */
@@ -173,12 +205,15 @@ static int zmq_wait(struct helper *h, bool in, bool out, int timeout_ms, bool re
 	bool poll_out = out && !h->listen;
 	if (out && h->listen && (timeout_ms < 0 || timeout_ms > 5))
 		timeout_ms = 5;
-	zmq_pollitem_t items[2] = {
+	zmq_pollitem_t items[3] = {
 		{.socket = NULL, .fd = STDIN_FILENO, .events = h->stdin_eof ? 0 : ZMQ_POLLIN},
 		{.socket = h->zsock, .events = (short)((in ? ZMQ_POLLIN : 0) |
 						       (poll_out ? ZMQ_POLLOUT : 0))},
+		{.socket = h->zmon, .events = ZMQ_POLLIN},
 	};
-	int n = zmq_poll(items, 2, timeout_ms);
+	int n = zmq_poll(items, 3, timeout_ms);
+	if (n > 0 && (items[2].revents & ZMQ_POLLIN))
+		zmq_take_handshake_events(h);
 	ready[0] = n > 0 && (items[0].revents & (ZMQ_POLLIN | ZMQ_POLLERR));
 	ready[1] = n > 0 && (items[1].revents & ZMQ_POLLIN);
 	ready[2] = out && (!poll_out || (n > 0 && (items[1].revents & ZMQ_POLLOUT)));
@@ -219,6 +254,8 @@ static void zmq_close_all(struct helper *h)
 		if (strncmp(h->endpoint, "ipc://", 6) == 0 && h->endpoint[6] != '@')
 			unlink(h->endpoint + 6); /* the socket file this helper made */
 	}
+	if (h->zmon)
+		zmq_close(h->zmon);
 	if (h->zsock)
 		zmq_close(h->zsock);
 	if (h->zctx)

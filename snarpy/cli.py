@@ -12,9 +12,13 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from snarpy.errors import SnarpyError
 from snarpy.options import add_run_options
+
+if TYPE_CHECKING:
+    from snarpy.launcher import Remote
 
 Adder = Callable[[argparse._SubParsersAction], None]
 
@@ -69,6 +73,13 @@ def add_run(sub: argparse._SubParsersAction) -> None:
                         "asks --reasoner (e.g. AskingAvoid)")
     p.add_argument("--reasoner", default=None, metavar="FILE",
                    help="a .snepslog file the --brain asks (served as agent 0)")
+    p.add_argument("--connect", default=None, metavar="ENDPOINT",
+                   help="drive the lower brain that `snarpy lower --listen ENDPOINT` runs "
+                        "(tcp://HOST:PORT or ipc://PATH) instead of starting one here")
+    p.add_argument("--key", default=None, metavar="FILE",
+                   help="with --connect: the CURVE key file the lower brain listens with")
+    p.add_argument("--wait", type=float, default=60.0, metavar="SECONDS",
+                   help="with --connect: wall seconds to wait for the lower brain (60)")
     p.set_defaults(func=_run)
 
 
@@ -91,6 +102,7 @@ def _run(args: argparse.Namespace) -> int:
     """``snarpy run``: the launcher does the run; this shows its progress and its end."""
     from snarpy import launcher
 
+    remote = _remote(args)
     if args.reasoner or args.brain:  # the second architecture: a brain in charge asks
         from snarpy.asking import reasoner_brain
 
@@ -114,15 +126,17 @@ def _run(args: argparse.Namespace) -> int:
     summary = launcher.run_agent(
         brain.name, world=args.world, robot=args.robot, duration=args.duration,
         seed=args.seed, realtime=args.realtime or args.gui, gui=args.gui, out_dir=out,
-        backend=args.backend, progress=show, higher=brain, replay=not args.no_replay,
+        backend=args.backend, progress=show, higher=brain, remote=remote, replay=not args.no_replay,
         view=args.view, view_port=args.view_port,
         say=lambda line: print(line, file=sys.stderr, flush=True),
     )
     if show is not None:
         print(file=sys.stderr)
-    unbegun = launcher.unbegun(summary, out)
+    unbegun = None if remote is not None else launcher.unbegun(summary, out)
     if args.json:
         print(json.dumps(summary, indent=2))
+    elif remote is not None:
+        _print_remote_run(summary, out)
     elif unbegun is None:
         _print_run(summary, out)
     if unbegun is not None:
@@ -130,6 +144,35 @@ def _run(args: argparse.Namespace) -> int:
     elif summary["ended"] == "terminated":
         print("snarpy: stopped by SIGTERM; the run's outputs are written", file=sys.stderr)
     return _STOPPED.get(summary["ended"], 0)
+
+
+def _remote(args: argparse.Namespace) -> Remote | None:
+    """``--connect``'s lower brain elsewhere, checked; the robot and world are its own."""
+    from snarpy import launcher
+
+    if args.connect is None:
+        if args.key is not None:
+            raise SnarpyError("--key goes with --connect (and with snarpy lower)")
+        return None
+    if args.brain or args.reasoner:
+        raise SnarpyError("--connect drives a lower brain from the KL or a --higher program; "
+                          "--brain and --reasoner run their brain here")
+    mine = [f"--{name}" for name, given in (("world", args.world != "walls"),
+            ("robot", args.robot != "pioneer"), ("realtime", args.realtime),
+            ("gui", args.gui)) if given]
+    if mine:
+        raise SnarpyError(f"{' and '.join(mine)}: with --connect the world, the robot and "
+                          "the clock are the lower brain's: give them to snarpy lower")
+    return launcher.Remote.checked(args.connect, args.key, args.wait)
+
+
+def _print_remote_run(summary: dict, out: str) -> None:
+    print(f"{summary['agent']} drove the lower brain at {summary['lower']} for "
+          f"{summary.get('acts_performed', 0)} acts ({summary['wall_seconds']:.1f} s wall); "
+          f"ended: {summary['ended']}")
+    acts = ", ".join(f"{n} {name}" for name, n in summary.get("primitive_acts", {}).items())
+    print(f"  primitive acts: {acts or 'none'}")
+    print(f"wrote {out}/summary.json; the trajectory is where the lower brain runs")
 
 
 def _print_run(summary: dict, out: str) -> None:
@@ -176,6 +219,38 @@ def add_brain(sub: argparse._SubParsersAction) -> None:
         from snarpy.sim.command import add_arguments
 
         add_arguments(p)
+    p.set_defaults(func=run)
+
+
+def add_lower(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("lower", help="run the lower brain alone, waiting for a higher brain "
+                                     "(snarpy run AGENT --connect) over ZeroMQ")
+
+    def run(args: argparse.Namespace) -> int:
+        from snarpy.sim import command
+
+        return command.lower_from_args(args)
+
+    from snarpy.sim.command import add_lower_arguments
+
+    add_lower_arguments(p)
+    p.set_defaults(func=run)
+
+
+def add_key(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("key", help="make a CURVE key file for snarpy lower / run --key")
+    p.add_argument("file", help="the key file to make (mode 0600; an existing file stays)")
+
+    def run(args: argparse.Namespace) -> int:
+        from snarpy import robotipc
+
+        if Path(args.file).exists():
+            raise SnarpyError(f"{args.file} exists already: keys are never overwritten")
+        robotipc.make_key(args.file)
+        print(f"wrote {args.file}: copy it to the other machine as you would a password, "
+              "and give both sides --key")
+        return 0
+
     p.set_defaults(func=run)
 
 
@@ -272,8 +347,8 @@ def add_sweep(sub: argparse._SubParsersAction) -> None:
 
 
 ADDERS: list[Adder] = [
-    add_run, add_agents, add_brain, add_worlds, add_ask, add_kl, add_reasoner, add_clean,
-    add_sneps_build, add_sweep,
+    add_run, add_agents, add_brain, add_lower, add_key, add_worlds, add_ask, add_kl,
+    add_reasoner, add_clean, add_sneps_build, add_sweep,
 ]
 
 

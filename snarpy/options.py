@@ -70,6 +70,34 @@ def check_out_dir(out: str | Path) -> Path:
     return path
 
 
+def check_wait(value: object) -> float:
+    """A ``--wait`` for the other brain, in wall seconds: a number above 0 (not inf)."""
+    try:
+        seconds = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        seconds = math.nan
+    if not 0 < seconds < math.inf:
+        raise SnarpyError(f"--wait must be a number of seconds above 0, not {value!r}")
+    return seconds
+
+
+def check_endpoint(endpoint: str, option: str) -> str:
+    """A ZeroMQ endpoint a user gave with ``option``: ``tcp://HOST:PORT`` or ``ipc://PATH``."""
+    if not endpoint.startswith(("tcp://", "ipc://")) or len(endpoint) <= len("ipc://"):
+        raise SnarpyError(f"{option} {endpoint!r}: expected tcp://HOST:PORT or ipc://PATH")
+    return endpoint
+
+
+def check_key(key: str | Path | None) -> str | None:
+    """A ``--key`` file's path, if it is a readable file (None: no key)."""
+    if key is None:
+        return None
+    if not Path(key).is_file():
+        raise SnarpyError(f"--key {key}: no such file (make one with `snarpy key {key}` and "
+                          "give both sides the same file)")
+    return str(key)
+
+
 def add_run_options(parser: argparse.ArgumentParser, default_out: str, seeds: str) -> None:
     """Add ``--world --robot --duration --seed --realtime --gui --out --json`` to ``parser``.
 

@@ -46,8 +46,8 @@ from typing import TYPE_CHECKING, Any
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
-from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain
-from snarpy.launcher.runs import OUTPUTS, Run
+from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, RemoteLower
+from snarpy.launcher.runs import OUTPUTS, Remote, Run
 from snarpy.launcher.signals import Interrupted, Signals
 
 if TYPE_CHECKING:
@@ -55,7 +55,8 @@ if TYPE_CHECKING:
 
 __all__ = [
     "END_TIMEOUT_S", "KLS", "OUTPUTS", "START_TIMEOUT_S", "STOPPED", "ChildBrain",
-    "HigherBrain", "Interrupted", "KLBrain", "LowerBrain", "Progress", "Run", "Signals",
+    "HigherBrain", "Interrupted", "KLBrain", "LowerBrain", "Progress", "Remote",
+    "RemoteLower", "Run", "Signals",
     "finish", "higher_brain", "launch", "perform", "run_agent", "start", "unbegun",
 ]
 
@@ -90,8 +91,9 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             gated = brain.lower_brain == "PMLc"
             if not gated:
                 brain.prepare(run)
-            lower = LowerBrain(run.lower_args(brain.lower_duration(run)), gated=gated,
-                               brain=brain.lower_brain, feed_fd=watch.feed_fd)
+            lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
+                     else LowerBrain(run.lower_args(brain.lower_duration(run)), gated=gated,
+                                     brain=brain.lower_brain, feed_fd=watch.feed_fd))
             if gated:
                 brain.prepare(run)
             watch.observe(brain.observe)
@@ -117,7 +119,7 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
     return summary
 
 
-def start(brain: HigherBrain, run: Run, signals: Signals, lower: LowerBrain) -> None:
+def start(brain: HigherBrain, run: Run, signals: Signals, lower: LowerBrain | RemoteLower) -> None:
     """Release the (gated) lower brain, then start the higher brain."""
     signals.check()
     run.clear_outputs()
@@ -126,7 +128,7 @@ def start(brain: HigherBrain, run: Run, signals: Signals, lower: LowerBrain) -> 
     signals.check()
 
 
-def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
+def perform(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, signals: Signals,
             progress: Progress | None) -> Outcome:
     """Let the higher brain do its work; how it ended, and why if it failed."""
     try:
@@ -135,6 +137,9 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
         lower.stop(signal.SIGINT)
         return Outcome(stop.ended if isinstance(stop, Interrupted) else "interrupted")
     except robotipc.PeerGone as error:
+        if run.remote is not None:  # it ended or died there: all we can know is the why
+            return Outcome("failed", f"the lower brain at {run.remote.endpoint} went away "
+                                     f"mid-run: {error}")
         # The lower brain ends cleanly (status 0) when it sees our side go: then it was
         # this side of the bridge (the launcher's own helper) that failed, not B.
         if lower.ended_by_itself(timeout=END_TIMEOUT_S):  # it writes its outputs first
@@ -151,13 +156,15 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain, signals: Signals,
         return Outcome("failed", str(error))
 
 
-def finish(brain: HigherBrain, run: Run, lower: LowerBrain, outcome: Outcome,
+def finish(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, outcome: Outcome,
            wall_start: float) -> dict[str, Any]:
     """Let the lower brain write its outputs; add the higher brain's part to the summary."""
     if not lower.ended_by_itself(END_TIMEOUT_S):
         lower.stop()
     summary_file = run.out / "summary.json"
-    if summary_file.is_file():
+    if run.remote is not None:  # its figures are in its own outputs, where it runs
+        summary = {"lower": run.remote.endpoint, "seed": run.seed}
+    elif summary_file.is_file():
         summary = json.loads(summary_file.read_text(encoding="utf-8"))
     elif outcome.error is None and outcome.ended not in STOPPED:
         raise SnarpyError(f"the lower brain wrote no summary: {lower.complaint()}")
@@ -253,6 +260,7 @@ def run_agent(
     view: bool = False,
     view_port: int = 0,
     say: Callable[[str], None] | None = None,
+    remote: Remote | None = None,
 ) -> dict[str, Any]:
     """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
 
@@ -266,6 +274,9 @@ def run_agent(
     folds what it forgets into a summary. ``replay``: write ``replay.html`` (with the
     higher brain's timeline, when it is the KL); ``view``: serve the live page on
     127.0.0.1:``view_port`` (0: a free port) during the run, its address told to ``say``.
+    ``remote`` (a ``Remote``): the lower brain is not started here but reached where it
+    listens (``snarpy lower --listen``); ``world``, ``robot`` and ``realtime`` are then its
+    own, and this side's summary holds the higher brain's part only.
     """
     from snarpy.agents import find_agent
 
@@ -273,5 +284,6 @@ def run_agent(
         higher = KLBrain(agent if not isinstance(agent, str | Path) else find_agent(agent),
                          remember, summarise)
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
-                          backend, queues, prefix, replay, view, view_port)
+                          backend, queues, prefix, replay, view, view_port,
+                          remote)
     return launch(higher, checked, progress, say)

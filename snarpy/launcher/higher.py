@@ -29,6 +29,9 @@ summary.json) and ``close`` (nothing of it left, however the run ended); its
   SNARPY_SEED       the run's ``--seed``, for the brain's own random choices
   SNARPY_CLIENTS    the ``clients/`` folder (``lisp/robotipc.lisp``,
                     ``prolog/robotipc.pl``)
+  SNARPY_TRANSPORT  with ``--connect`` only: ``zmq``; then SNARPY_ENDPOINT is
+                    where the lower brain listens and SNARPY_KEY its key file
+                    (if any): start ``$SNARPY_MQI -t zmq -c ENDPOINT [-k KEY] 0``
   ================  ==========================================================
 
   The lower brain ends the run at ``--duration`` robot seconds by itself, so the program
@@ -58,7 +61,12 @@ from typing import TYPE_CHECKING, Any
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
 from snarpy.foreign import bridge_environment
-from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, child_preexec
+from snarpy.launcher.lower import (
+    END_TIMEOUT_S,
+    LowerBrain,
+    RemoteLower,
+    child_preexec,
+)
 from snarpy.pml import pmlb
 from snarpy.resources import mqi_path
 
@@ -115,19 +123,25 @@ class HigherBrain:
         """Leave nothing behind. Safe to call more than once, and before ``start``."""
 
 
-def _handshake(link: pmlb.PMLb, lower: LowerBrain, check: Check = lambda: None) -> None:
+def _handshake(link: pmlb.PMLb, lower: LowerBrain | RemoteLower,
+               check: Check = lambda: None) -> None:
     """Wait until the lower brain answers (PMLb asks its pose), or report why it never
     will; ``check()`` runs while waiting (the launcher's signals)."""
-    deadline = time.monotonic() + START_TIMEOUT_S
+    deadline = time.monotonic() + lower.patience
 
     def still_starting() -> None:
         check()
         if not lower.alive():
             raise SnarpyError(f"the lower brain did not start: {lower.complaint()}")
         if time.monotonic() > deadline:
-            raise SnarpyError(f"the lower brain did not answer within {START_TIMEOUT_S:.0f} s")
+            raise SnarpyError(lower.silent())
 
-    link.pose(while_waiting=still_starting)
+    try:
+        link.pose(while_waiting=still_starting)
+    except robotipc.PeerGone as error:
+        if not isinstance(lower, RemoteLower):
+            raise
+        raise SnarpyError(f"cannot drive the lower brain at {lower.endpoint}: {error}") from None
 
 
 class KLBrain(HigherBrain):
@@ -166,7 +180,7 @@ class KLBrain(HigherBrain):
 
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         self.bridge = robotipc.open_bridge(0, run.q1, run.q2, backend=run.backend,
-                                           prefix=run.prefix)
+                                           prefix=run.prefix, **run.link())
         self.link = (pmlb.PMLb(self.bridge) if self.memory is None
                      else self.memory.pmlb(self.bridge))
         _handshake(self.link, lower, check)
@@ -264,7 +278,11 @@ class ChildBrain(HigherBrain):
 
     def environment(self, run: Run) -> dict[str, str]:
         """Where the brain's side of the bridge is (the table in the module's docstring)."""
-        return bridge_environment(run.q1, run.q2, run.prefix, run.seed)
+        env = bridge_environment(run.q1, run.q2, run.prefix, run.seed)
+        if run.remote is not None:  # the client libraries start mqI on ZeroMQ for these
+            env.update(SNARPY_TRANSPORT="zmq", SNARPY_ENDPOINT=run.remote.endpoint)
+            env.update({"SNARPY_KEY": run.remote.key} if run.remote.key else {})
+        return env
 
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         try:
@@ -301,6 +319,8 @@ class ChildBrain(HigherBrain):
         if status != 0:
             raise SnarpyError(f"the higher brain ({self.name}) failed: {self._said()} "
                               f"(exit status {status})")
+        if run.remote is not None:  # the lower brain, elsewhere, sees its peer go
+            return "done"
         # The lower brain sees its peer go and ends ("peer gone"); if the two never met it
         # would wait, so it is asked to stop. It may also have ended the run just before.
         if not lower.ended_by_itself(timeout=5):

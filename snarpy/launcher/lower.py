@@ -50,6 +50,8 @@ class LowerBrain:
     (``--view``), which B inherits.
     """
 
+    patience = START_TIMEOUT_S  # wall seconds it may take to answer its first directive
+
     def __init__(self, args: list[str], brain: str = "PMLc", gated: bool = False,
                  feed_fd: int | None = None) -> None:
         self.stderr = tempfile.TemporaryFile()
@@ -88,6 +90,10 @@ class LowerBrain:
         said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
         return f"{said} (exit status {status})"
 
+    def silent(self) -> str:
+        """Why the run could not start: it never answered within ``patience`` seconds."""
+        return f"the lower brain did not answer within {self.patience:.0f} s"
+
     def ended_by_itself(self, timeout: float) -> bool:
         """Wait up to ``timeout`` s for it to exit; True if it did, with status 0."""
         try:
@@ -116,3 +122,35 @@ class LowerBrain:
         if self.proc.stdin is not None and not self.proc.stdin.closed:
             self.proc.stdin.close()
         self.stderr.close()
+
+
+class RemoteLower:
+    """A lower brain on another machine (``snarpy lower --listen``), reached over the
+    bridge alone: nothing of it is a process of ours, so there is nothing to stop here.
+    It writes its outputs where it runs; it is gone when the bridge says so."""
+
+    def __init__(self, endpoint: str, wait: float) -> None:
+        self.endpoint, self.patience = endpoint, wait
+
+    def release(self) -> None:
+        """It runs already, there."""
+
+    def alive(self) -> bool:
+        return True  # as far as we can know: the bridge tells us when it is not
+
+    def complaint(self) -> str:
+        return f"the lower brain at {self.endpoint} went away"
+
+    def silent(self) -> str:
+        """Why the run could not start: it never answered within ``patience`` seconds."""
+        return (f"no lower brain answered at {self.endpoint} within {self.patience:g} s "
+                "(is `snarpy lower --listen` running there, and reachable from here?)")
+
+    def ended_by_itself(self, timeout: float) -> bool:
+        return True
+
+    def stop(self, sig: int = signal.SIGTERM, timeout: float = END_TIMEOUT_S) -> None:
+        """Nothing to stop: shutting our side of the bridge down ends it there."""
+
+    def close(self) -> None:
+        """Nothing of it is here."""

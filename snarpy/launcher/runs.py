@@ -7,7 +7,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from snarpy import robotipc
-from snarpy.options import check_duration, check_out_dir, check_port, check_seed
+from snarpy.errors import SnarpyError
+from snarpy.options import (
+    check_duration,
+    check_endpoint,
+    check_key,
+    check_out_dir,
+    check_port,
+    check_seed,
+    check_wait,
+)
 
 # What a run leaves in --out (beliefs.snepslog: a run that remembers, --remember;
 # replay.html unless --no-replay)
@@ -34,6 +43,7 @@ class Run:
     replay: bool = True  # write replay.html (the lower brain; the launcher adds the timeline)
     view: bool = False  # serve the live page on loopback while the run goes
     view_port: int = 0  # its port on 127.0.0.1 (0: a free one)
+    remote: Remote | None = None  # --connect: the lower brain runs elsewhere
 
     @classmethod
     def checked(cls, name: str, world: str | Path = "walls", robot: str = "pioneer",
@@ -41,14 +51,26 @@ class Run:
                 gui: bool = False, out_dir: str | Path | None = None, backend: str = "mqi",
                 queues: tuple[int, int] | None = None,
                 prefix: str = robotipc.DEFAULT_PREFIX, replay: bool = True,
-                view: bool = False, view_port: int = 0) -> Run:
+                view: bool = False, view_port: int = 0,
+                remote: Remote | None = None) -> Run:
         """A run whose arguments passed every check that needs no process."""
         duration, seed = check_duration(duration), check_seed(seed)
         view_port = check_port(view_port, "--view-port")
         out = check_out_dir(out_dir or Path("runs") / f"{name}-{Path(world).stem}")
+        if remote is not None and backend == "direct":
+            raise SnarpyError("--connect needs the mqi back end (the direct one carries POSIX "
+                              "queues only)")
         q1, q2 = queues or _queue_ids()
         return cls(name, str(world), robot, duration, seed, realtime or gui, gui, out,
-                   backend, prefix, q1, q2, replay, view, view_port)
+                   backend, prefix, q1, q2, replay, view, view_port,
+                   remote)
+
+    def link(self) -> dict[str, str | None]:
+        """How the higher brain's side reaches the lower brain (``robotipc.open_bridge``'s
+        keyword arguments): the queues, or the remote lower brain's endpoint."""
+        if self.remote is None:
+            return {}
+        return {"transport": "zmq", "endpoint": self.remote.endpoint, "key": self.remote.key}
 
     def lower_args(self, duration: float) -> list[str]:
         """The lower brain's command line, for a run it ends at ``duration`` by itself."""
@@ -72,6 +94,25 @@ class Run:
         """Remove a previous run's outputs, so what is left in the out dir is this run's."""
         for name in OUTPUTS:
             (self.out / name).unlink(missing_ok=True)
+
+
+@dataclass(frozen=True)
+class Remote:
+    """A lower brain on another machine (``snarpy lower --listen``), as ``snarpy run
+    --connect ENDPOINT`` reaches it: ``endpoint`` ``tcp://HOST:PORT`` or ``ipc://PATH``;
+    ``key`` the CURVE key file both sides share (None: no key); ``wait`` the wall seconds
+    to wait for its first answer (> 0)."""
+
+    endpoint: str
+    key: str | None = None
+    wait: float = 60.0
+
+    @classmethod
+    def checked(cls, endpoint: str, key: str | Path | None = None,
+                wait: float = 60.0) -> Remote:
+        """A remote lower brain whose endpoint, key file and wait passed their checks."""
+        check_endpoint(endpoint, "--connect")
+        return cls(endpoint, check_key(key), check_wait(wait))
 
 
 def _queue_ids() -> tuple[int, int]:

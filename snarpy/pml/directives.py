@@ -233,6 +233,13 @@ class Endpoint:
     ``go`` on standard input, and end the process quietly, with no outputs, on anything
     else: how a launcher lets the lower brain load while the higher brain loads).
     ``finish(reason)`` ends the run: "peer gone", "idle timeout".
+
+    Over ZeroMQ (``snarpy lower --listen``): endpoint (where to listen, e.g.
+    ``tcp://127.0.0.1:5555``; then q1, q2 and prefix are unused), key (a CURVE key file),
+    wait (wall seconds for the higher brain's first directive; default for ever). A higher
+    brain that never comes within ``wait``, or fails the handshake (another key), is a
+    ``SnarpyError`` (the run never began); one that goes later ends the run "peer gone",
+    and ``gone_why`` says how it went.
     """
 
     def __init__(self, options: Mapping[str, Any], finish: Callable[[str], None]) -> None:
@@ -246,7 +253,15 @@ class Endpoint:
         self.owns_bridge = self.bridge is None
         if options.get("gate") == "stdin":
             _wait_for_go()
-        if self.owns_bridge:
+        self.endpoint = options.get("endpoint")
+        self.opened = time.monotonic()
+        self.first_by = self.opened + _option(options, "wait", float, math.inf, "seconds")
+        self.gone_why: str | None = None
+        if self.owns_bridge and self.endpoint is not None:
+            self.bridge = robotipc.initialize(1, backend=options.get("backend", "mqi"),
+                                              transport="zmq", endpoint=self.endpoint,
+                                              key=options.get("key"))
+        elif self.owns_bridge:
             q1 = _option(options, "q1", int, 500, "a queue number")
             q2 = _option(options, "q2", int, 501, "a queue number")
             prefix = options.get("prefix", robotipc.DEFAULT_PREFIX)
@@ -262,10 +277,27 @@ class Endpoint:
         if self.waiting:
             return True
         try:
-            return self.bridge.query()
-        except robotipc.PeerGone:
-            self.finish("peer gone")
+            waiting = self.bridge.query()
+        except robotipc.PeerGone as error:
+            self._gone(error)
             return False
+        if not waiting:
+            self._check_first()
+        return waiting
+
+    def _gone(self, error: robotipc.PeerGone) -> None:
+        """The peer has gone: the run ends; a listener's peer that never came is an error."""
+        if self.endpoint is not None and not self.directives:
+            raise SnarpyError(f"no higher brain could start at {self.endpoint}: {error}")
+        if self.endpoint is not None:  # a remote peer's end is all its side can tell
+            self.gone_why = str(error)
+        self.finish("peer gone")
+
+    def _check_first(self) -> None:
+        """A listener gives up on a higher brain that has not come within ``wait``."""
+        if not self.directives and time.monotonic() > self.first_by:
+            raise SnarpyError(f"no higher brain came to {self.endpoint} within "
+                              f"{self.first_by - self.opened:g} s (--wait)")
 
     def receive(self) -> tuple:
         """The next directive, whole, its values decoded: ``(MOVE, 0.5, 0.0)``. A bad one
@@ -273,8 +305,8 @@ class Endpoint:
         try:
             word = self._next()
             args = [self._next() for _ in range(ARGUMENTS.get(word, 0))]
-        except robotipc.PeerGone:
-            self.finish("peer gone")
+        except robotipc.PeerGone as error:
+            self._gone(error)
             return ()
         self.directives[word] += 1
         try:
@@ -293,8 +325,8 @@ class Endpoint:
         meanwhile ends the run ("peer gone"), as everywhere else."""
         try:
             self.bridge.send(str(reply))
-        except robotipc.PeerGone:
-            self.finish("peer gone")
+        except robotipc.PeerGone as error:
+            self._gone(error)
 
     def answer(self, question: Callable[[], object]) -> None:
         """Send ``question()``'s answer, or ``ERROR <why>`` when the robot cannot answer
@@ -317,9 +349,10 @@ class Endpoint:
             if self.bridge.query(timeout):
                 self.waiting = True  # a round trip to the helper that query need not repeat
                 return
-        except robotipc.PeerGone:
-            self.finish("peer gone")
+        except robotipc.PeerGone as error:
+            self._gone(error)
             return
+        self._check_first()
         silent = time.monotonic() - self.last_heard
         if frozen and self.idle_timeout is not None and silent > self.idle_timeout:
             self.finish("idle timeout")
@@ -332,6 +365,8 @@ class Endpoint:
     def report(self) -> dict[str, Any]:
         """Keys for summary.json: the directives received by word, and the agent's name."""
         report: dict[str, Any] = {"directives": dict(self.directives)}
+        if self.gone_why is not None:
+            report["peer_gone"] = self.gone_why
         if self.agent is not None:
             report["agent"] = self.agent
         return report

@@ -14,7 +14,13 @@ from collections.abc import Callable
 from pathlib import Path
 
 from snarpy.errors import SnarpyError
-from snarpy.options import add_run_options
+from snarpy.options import (
+    MAX_DURATION_S,
+    add_run_options,
+    check_endpoint,
+    check_key,
+    check_wait,
+)
 from snarpy.sim.runner import run_brain, stop_on_signals
 from snarpy.view.watch import watching
 
@@ -39,11 +45,18 @@ def run_from_args(args: argparse.Namespace) -> int:
             raise SnarpyError(f"--set {item!r}: expected KEY=VALUE")
         options[key] = value
     out = args.out or str(Path("runs") / f"{Path(args.brain).stem}-{Path(args.world).stem}")
+    summary = _run(args, args.brain, args.duration, options, out)
+    return 130 if summary["ended"] == "interrupted" else 0
+
+
+def _run(args: argparse.Namespace, brain: str, duration: float, options: dict[str, str],
+         out: str) -> dict:
+    """Run ``brain`` as the command line says, print what it did; its summary."""
     progress = _progress_printer() if sys.stderr.isatty() and not args.json else None
-    with watching(not args.no_replay, args.view, args.view_port, args.feed_fd,
-                  {"brain": Path(args.brain).stem}, say=_say) as watch:
+    with watching(not args.no_replay, args.view, args.view_port, getattr(args, "feed_fd", None),
+                  {"brain": Path(brain).stem}, say=_say) as watch:
         summary = run_brain(
-            args.brain, world=args.world, robot=args.robot, duration=args.duration,
+            brain, world=args.world, robot=args.robot, duration=duration,
             seed=args.seed, realtime=args.realtime, out_dir=out, gui=args.gui,
             options=options, progress=progress, watchers=watch.watchers,
         )
@@ -65,13 +78,52 @@ def run_from_args(args: argparse.Namespace) -> int:
         )
         page = ", replay.html" if replay else ""
         print(f"wrote {out}/summary.json, trajectory.csv, trajectory.png{page}")
-    return 130 if summary["ended"] == "interrupted" else 0
+    return summary
 
 
 def _say(line: str) -> None:
     print(line, file=sys.stderr, flush=True)
 
 
+def add_lower_arguments(parser: argparse.ArgumentParser) -> None:
+    """``snarpy lower``: the lower brain alone, listening for a higher brain over ZeroMQ."""
+    parser.add_argument("--listen", default=LISTEN, metavar="ENDPOINT",
+                        help=f"where to wait for the higher brain: tcp://HOST:PORT or "
+                             f"ipc://PATH (default {LISTEN}: loopback only; another machine "
+                             "reaches tcp://0.0.0.0:PORT, and then give --key)")
+    parser.add_argument("--key", default=None, metavar="FILE",
+                        help="a CURVE key file (snarpy key FILE) the higher brain has too")
+    parser.add_argument("--wait", type=float, default=600.0, metavar="SECONDS",
+                        help="wall seconds to wait for the higher brain (600)")
+    add_run_options(parser, "runs/lower-WORLD", "sensor noise")
+    parser.set_defaults(duration=None)  # the higher brain ends the run (END)
+
+
+LISTEN = "tcp://127.0.0.1:5555"
+
+
+def lower_from_args(args: argparse.Namespace) -> int:
+    """``snarpy lower``: PMLc and the robot here, the higher brain wherever it connects
+    from. The exit status: 0, 130 (interrupted), 2 (the higher brain went mid-run)."""
+    endpoint = check_endpoint(args.listen, "--listen")
+    options = {"endpoint": endpoint, "wait": str(check_wait(args.wait))}
+    if args.key is not None:
+        options["key"] = check_key(args.key)
+    elif not endpoint.startswith(("ipc://", "tcp://127.", "tcp://localhost:", "tcp://[::1]:")):
+        print(f"snarpy lower: listening on {endpoint} without --key: anyone who can reach it "
+              "can drive the robot", file=sys.stderr)
+    duration = MAX_DURATION_S if args.duration is None else args.duration
+    print(f"snarpy lower: waiting up to {args.wait:g} s for a higher brain on {endpoint} "
+          f"(snarpy run AGENT --connect {endpoint.replace('0.0.0.0', 'HOST')}"
+          f"{' --key FILE' if args.key else ''})", file=sys.stderr, flush=True)
+    out = args.out or str(Path("runs") / f"lower-{Path(args.world).stem}")
+    summary = _run(args, "PMLc", duration, options, out)
+    if summary["ended"] == "peer gone":
+        print(f"snarpy: error: the higher brain went away mid-run "
+              f"({summary.get('peer_gone', 'gone')}); the outputs are written",
+              file=sys.stderr)
+        return 2
+    return 130 if summary["ended"] == "interrupted" else 0
 def _progress_printer() -> Callable[[float, float], None]:
     def show(sim: float, total: float) -> None:
         print(f"\r  simulated {sim:7.1f} / {total:.0f} s", end="", file=sys.stderr, flush=True)
