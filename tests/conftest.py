@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import itertools
 import os
+import shutil
 
 import posix_ipc
 import pytest
-from support import Peer
+from support import HIGHER_IP, LOWER_IP, Peer, ip, require
 
 from snarpy import robotipc
 
@@ -51,3 +52,33 @@ def peers():
 def _no_default_bridge():
     yield
     robotipc.shutdown()
+
+
+@pytest.fixture
+def namespaces():
+    """Two namespaces (the lower brain's, the higher brain's) and a veth pair between."""
+    require(shutil.which("ip") is not None, "the ip command", "apt-get install iproute2")
+    tag = f"sn{os.getpid() % 100000}"
+    lower, higher = f"{tag}lo", f"{tag}hi"
+    made = ip("netns", "add", lower).returncode == 0
+    made = made and ip("netns", "add", higher).returncode == 0
+    if not made:
+        ip("netns", "del", lower)
+        pytest.skip("cannot make network namespaces here (needs root or CAP_SYS_ADMIN)")
+    try:
+        steps = [
+            ("link", "add", f"{tag}a", "type", "veth", "peer", "name", f"{tag}b"),
+            ("link", "set", f"{tag}a", "netns", lower),
+            ("link", "set", f"{tag}b", "netns", higher),
+            ("-n", lower, "addr", "add", f"{LOWER_IP}/24", "dev", f"{tag}a"),
+            ("-n", higher, "addr", "add", f"{HIGHER_IP}/24", "dev", f"{tag}b"),
+            ("-n", lower, "link", "set", f"{tag}a", "up"),
+            ("-n", higher, "link", "set", f"{tag}b", "up"),
+        ]
+        for step in steps:
+            done = ip(*step)
+            assert done.returncode == 0, f"ip {' '.join(step)}: {done.stderr}"
+        yield lower, higher, f"{tag}a"
+    finally:
+        ip("netns", "del", lower)
+        ip("netns", "del", higher)

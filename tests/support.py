@@ -12,6 +12,14 @@ import posix_ipc
 import pytest
 
 TESTS = Path(__file__).resolve().parent
+# The two "machines" of the namespace tests (the ``namespaces`` fixture): addresses that
+# exist only on the veth pair the test makes, inside its own namespaces.
+LOWER_IP, HIGHER_IP = "10.77.0.1", "10.77.0.2"
+
+
+def ip(*args: str) -> subprocess.CompletedProcess:
+    """Run the ``ip`` command (iproute2)."""
+    return subprocess.run(["ip", *args], capture_output=True, text=True, timeout=30)
 
 
 def require(available: bool, what: str, install: str) -> None:

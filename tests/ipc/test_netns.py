@@ -6,19 +6,16 @@ connecting from the other over ZeroMQ; then the link is cut mid-run.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-import pytest
-from support import require
+from support import LOWER_IP, ip, require
 
 from snarpy import robotipc
 
 PEER = Path(__file__).resolve().parent / "peer.py"
-LOWER_IP, HIGHER_IP = "10.77.0.1", "10.77.0.2"
 DRIVER = """
 import sys, time
 from snarpy import robotipc
@@ -35,40 +32,6 @@ except robotipc.PeerGone as error:
     print(f"gone after {time.monotonic() - start:.1f} s: {error}")
 bridge.shutdown()
 """
-
-
-def ip(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["ip", *args], capture_output=True, text=True, timeout=30)
-
-
-@pytest.fixture
-def namespaces():
-    """Two namespaces (the lower brain's, the higher brain's) and a veth pair between."""
-    require(shutil.which("ip") is not None, "the ip command", "apt-get install iproute2")
-    tag = f"sn{os.getpid() % 100000}"
-    lower, higher = f"{tag}lo", f"{tag}hi"
-    made = ip("netns", "add", lower).returncode == 0
-    made = made and ip("netns", "add", higher).returncode == 0
-    if not made:
-        ip("netns", "del", lower)
-        pytest.skip("cannot make network namespaces here (needs root or CAP_SYS_ADMIN)")
-    try:
-        steps = [
-            ("link", "add", f"{tag}a", "type", "veth", "peer", "name", f"{tag}b"),
-            ("link", "set", f"{tag}a", "netns", lower),
-            ("link", "set", f"{tag}b", "netns", higher),
-            ("-n", lower, "addr", "add", f"{LOWER_IP}/24", "dev", f"{tag}a"),
-            ("-n", higher, "addr", "add", f"{HIGHER_IP}/24", "dev", f"{tag}b"),
-            ("-n", lower, "link", "set", f"{tag}a", "up"),
-            ("-n", higher, "link", "set", f"{tag}b", "up"),
-        ]
-        for step in steps:
-            done = ip(*step)
-            assert done.returncode == 0, f"ip {' '.join(step)}: {done.stderr}"
-        yield lower, higher, f"{tag}a"
-    finally:
-        ip("netns", "del", lower)
-        ip("netns", "del", higher)
 
 
 def helpers_on(endpoint: str) -> list[int]:
