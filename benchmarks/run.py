@@ -30,6 +30,12 @@ the second.
 seconds (300: five minutes), as ``--gui`` runs it: ``realtime_decision_ratio`` is its
 decisions per robot second over the 4 its 0.25 s steps allow (1.0: it never waits for the
 lower brain), and ``realtime_collisions`` what it hit meanwhile.
+
+Also in the same run, the same agent with its two halves over ZeroMQ on loopback TCP
+(``snarpy lower --listen`` in a process of its own, ``run_agent(..., remote=...)`` here, as
+``snarpy run avoid --connect`` does): ``zmq_tcp_agent`` and its ratio to the queue
+transport's run of the same seed, ``zmq_to_queue_speed_ratio`` (left out where mqI was
+built without ZeroMQ).
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ import argparse
 import json
 import os
 import shutil
+import socket
 import statistics
 import subprocess
 import sys
@@ -45,9 +52,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from snarpy import robotipc
 from snarpy.asking import run_asking
 from snarpy.foreign import higher_command
-from snarpy.launcher import ChildBrain, run_agent
+from snarpy.launcher import ChildBrain, Remote, run_agent
 from snarpy.reasoner import Client
 from snarpy.resources import data_dir
 from snarpy.sim import run_brain
@@ -135,6 +143,34 @@ def ask_round_trip(asks: int = 2000) -> dict:
     return {"asks": asks, "us_per_ask": round(1e6 * statistics.median(batches), 1)}
 
 
+def run_over_tcp(world: str, duration: float, seed: int, out: Path) -> dict:
+    """One run of the avoid agent with its lower brain listening on a loopback TCP port
+    in a process of its own; the lower brain's summary with the higher brain's acts."""
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        endpoint = f"tcp://127.0.0.1:{probe.getsockname()[1]}"
+    lower = subprocess.Popen(
+        [sys.executable, "-m", "snarpy", "lower", "--listen", endpoint, "--world", world,
+         "--seed", str(seed), "--out", str(out / "lower")], stdout=subprocess.DEVNULL)
+    higher = run_agent("avoid", duration=duration, seed=seed, out_dir=out / "higher",
+                       remote=Remote.checked(endpoint))
+    if lower.wait() != 0:
+        raise SystemExit(f"the lower brain over TCP failed (exit {lower.returncode})")
+    summary = json.loads((out / "lower" / "summary.json").read_text())
+    return {**summary, "acts_performed": higher["acts_performed"]}
+
+
+def zmq_figures(xs: list[float], ratios: list[float], last: dict | None) -> dict:
+    """The ZeroMQ rows (none where mqI has no ZeroMQ)."""
+    if last is None:
+        return {}
+    return {"zmq_tcp_agent": {"x_real_time": round(statistics.median(xs), 1),
+                              "distance_m": last["distance_m"],
+                              "collisions": last["collisions"],
+                              "acts_performed": last["acts_performed"]},
+            "zmq_to_queue_speed_ratio": round(statistics.median(ratios), 3)}
+
+
 def arguments() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true", help="print only the JSON figures")
@@ -170,6 +206,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
     brains = foreign_brains()
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
     foreign_last: dict[str, dict] = {}
+    zmq_x, zmq_ratios, zmq_last = [], [], None
+    over_tcp = robotipc.zmq_available()
     for i in range(args.repeats):
         for name, command in brains.items():
             wall, foreign_last[name] = timed(run_foreign, command=command,
@@ -187,6 +225,11 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         agent_x.append(agent_last["sim_seconds"] / wall_a)
         brain_x.append(brain_last["sim_seconds"] / wall_b)
         ratios.append(agent_x[-1] / brain_x[-1])
+        if over_tcp:
+            wall_z, zmq_last = timed(run_over_tcp, world=args.world, duration=args.duration,
+                                     seed=i, out=tmp / f"z{i}")
+            zmq_x.append(zmq_last["sim_seconds"] / wall_z)
+            zmq_ratios.append(zmq_x[-1] / agent_x[-1])
     return {
         "world": args.world,
         "sim_seconds": args.duration,
@@ -210,6 +253,7 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         },
         "reasoner_round_trip": ask_round_trip(),
         "agent_to_brain_speed_ratio": round(statistics.median(ratios), 3),
+        **zmq_figures(zmq_x, zmq_ratios, zmq_last),
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
         "foreign_collisions": {name: s["collisions"] for name, s in foreign_last.items()},
