@@ -167,11 +167,12 @@ def _remote(args: argparse.Namespace) -> Remote | None:
 
 
 def _print_remote_run(summary: dict, out: str) -> None:
-    print(f"{summary['agent']} drove the lower brain at {summary['lower']} for "
-          f"{summary.get('acts_performed', 0)} acts ({summary['wall_seconds']:.1f} s wall); "
-          f"ended: {summary['ended']}")
-    acts = ", ".join(f"{n} {name}" for name, n in summary.get("primitive_acts", {}).items())
-    print(f"  primitive acts: {acts or 'none'}")
+    acts = f" for {summary['acts_performed']} acts" if "acts_performed" in summary else ""
+    print(f"{summary['agent']} drove the lower brain at {summary['lower']}{acts} "
+          f"({summary['wall_seconds']:.1f} s wall); ended: {summary['ended']}")
+    if "primitive_acts" in summary:  # the KL's; a foreign brain's are its own business
+        done = ", ".join(f"{n} {name}" for name, n in summary["primitive_acts"].items())
+        print(f"  primitive acts: {done or 'none'}")
     print(f"wrote {out}/summary.json; the trajectory is where the lower brain runs")
 
 

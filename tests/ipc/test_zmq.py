@@ -148,12 +148,44 @@ def test_curve_keys_let_only_key_holders_talk(peers, tmp_path):
     endpoint = f"tcp://127.0.0.1:{free_port()}"
     with robotipc.open_bridge(1, transport="zmq", endpoint=endpoint, key=str(key)) as lower:
         keyless = zmq_bridge(0, endpoint)
-        keyless.send("let me in")  # queued: the handshake never completes
-        assert lower.query(timeout=1.0) is False
+        # both sides are told at once that the keys differ, and nothing got through
+        with pytest.raises(robotipc.PeerGone, match="different keys"):
+            keyless.receive(timeout=10)
+        with pytest.raises(robotipc.PeerGone, match="different keys"):
+            lower.receive(timeout=10)
         keyless.shutdown()
+    endpoint = f"tcp://127.0.0.1:{free_port()}"
+    with robotipc.open_bridge(1, transport="zmq", endpoint=endpoint, key=str(key)) as lower:
         with robotipc.open_bridge(0, transport="zmq", endpoint=endpoint, key=str(key)) as higher:
             higher.send("DISTANCEQ")
             assert lower.receive(timeout=10) == "DISTANCEQ"
+
+
+def test_another_key_is_told_on_both_sides_and_ignored_once_a_run_is_on(tmp_path):
+    ours, theirs = tmp_path / "ours", tmp_path / "theirs"
+    robotipc.make_key(ours)
+    robotipc.make_key(theirs)
+    endpoint = f"tcp://127.0.0.1:{free_port()}"
+    with robotipc.open_bridge(1, transport="zmq", endpoint=endpoint, key=str(ours)) as lower:
+        with robotipc.open_bridge(0, transport="zmq", endpoint=endpoint, key=str(ours)) as real:
+            real.send("up")
+            assert lower.receive(timeout=10) == "up"
+            stranger = subprocess.Popen(
+                [str(mqi_path()), "-t", "zmq", "-c", endpoint, "-k", str(theirs), "0"],
+                stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+            try:
+                stranger.stdin.write(b"RECEIVE 10000\nSHUTDOWN\n")
+                stranger.stdin.flush()
+                replies = [stranger.stdout.readline().strip() for _ in range(3)]
+            finally:
+                stranger.kill()
+                stranger.wait()
+            assert replies[1:] == [
+                b"GONE the handshake with the other side failed: the two sides have "
+                b"different keys (-k), or only one of them has a key", b"BYE"]
+            assert lower.query(timeout=1.5) is False  # still with its peer, nothing came
+            lower.send("still here")
+            assert real.receive(timeout=10) == "still here"
 
 
 def test_without_libzmq_mqi_says_what_to_install(tmp_path):

@@ -7,10 +7,12 @@ fail to begin or end early, each one line on the side that sees it, with nothing
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 from ipc.test_zmq import free_port
@@ -24,6 +26,9 @@ from snarpy import robotipc
 def _needs_zmq():
     require(robotipc.zmq_available(), "mqI built with ZeroMQ",
             "apt-get install libzmq3-dev, then reinstall snarpy")
+
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def tcp() -> str:
@@ -247,3 +252,23 @@ def test_the_halves_in_two_network_namespaces_and_the_link_cut(halves, tmp_path,
     assert status == 2 and "the higher brain went away mid-run" in error_line(err), err
     assert "peer silent" in err and time.monotonic() - cut < 15
     assert json.loads((tmp_path / "lower" / "summary.json").read_text())["ended"] == "peer gone"
+
+
+def test_a_lisp_higher_brain_drives_a_listening_lower_brain(halves, tmp_path):
+    sbcl = shutil.which("sbcl")
+    require(sbcl is not None, "SBCL (Common Lisp)", "apt-get install sbcl")
+    endpoint = tcp()
+    # a foreign brain knows no run length: the lower brain's --duration ends the run
+    lower = halves.start("lower", "--listen", endpoint, "--duration", "20",
+                         "--out", str(tmp_path / "lower"), "--json")
+    brain = ROOT / "examples" / "avoid-lisp" / "avoid.lisp"
+    higher = halves.start("run", "--higher", f"{sbcl} --script {brain}", "--connect",
+                          endpoint, "--out", str(tmp_path / "higher"), "--json")
+    status, out, err = ends(higher)
+    assert status == 0, err
+    assert json.loads(out)["higher_exit_status"] == 0
+    status, out, err = ends(lower)
+    assert status == 0, err
+    summary = json.loads(out)
+    assert summary["ended"] == "duration" and summary["collisions"] == 0
+    assert summary["directives"]["DISTANCEQ"] > 100  # the Lisp brain was deciding
