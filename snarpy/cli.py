@@ -173,7 +173,8 @@ def _print_remote_run(summary: dict, out: str) -> None:
     if "primitive_acts" in summary:  # the KL's; a foreign brain's are its own business
         done = ", ".join(f"{n} {name}" for name, n in summary["primitive_acts"].items())
         print(f"  primitive acts: {done or 'none'}")
-    print(f"wrote {out}/summary.json; the trajectory is where the lower brain runs")
+    print(f"wrote {out}/summary.json; the lower brain writes its summary.json, "
+          "trajectory.csv and trajectory.png where it runs (snarpy lower's --out)")
 
 
 def _print_run(summary: dict, out: str) -> None:

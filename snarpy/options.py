@@ -88,6 +88,11 @@ def check_endpoint(endpoint: str, option: str) -> str:
     return endpoint
 
 
+def local_only(endpoint: str) -> bool:
+    """Whether only this machine can reach ``endpoint`` (loopback TCP, a Unix socket)."""
+    return endpoint.startswith(("ipc://", "tcp://127.", "tcp://localhost:", "tcp://[::1]:"))
+
+
 def check_key(key: str | Path | None) -> str | None:
     """A ``--key`` file's path, if it is a readable file (None: no key)."""
     if key is None:

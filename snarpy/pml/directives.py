@@ -89,6 +89,7 @@ from typing import Any
 
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
+from snarpy.options import local_only
 
 DISTANCEQ, MOVE, STOP, SLEEP, POSEQ, END = "DISTANCEQ", "MOVE", "STOP", "SLEEP", "POSEQ", "END"
 SHADEQ, BLOBQ = "SHADEQ", "BLOBQ"
@@ -258,9 +259,7 @@ class Endpoint:
         self.first_by = self.opened + _option(options, "wait", float, math.inf, "seconds")
         self.gone_why: str | None = None
         if self.owns_bridge and self.endpoint is not None:
-            self.bridge = robotipc.initialize(1, backend=options.get("backend", "mqi"),
-                                              transport="zmq", endpoint=self.endpoint,
-                                              key=options.get("key"))
+            self._listen(options)
         elif self.owns_bridge:
             q1 = _option(options, "q1", int, 500, "a queue number")
             q2 = _option(options, "q2", int, 501, "a queue number")
@@ -270,6 +269,18 @@ class Endpoint:
             if sys.stderr.isatty():
                 print(f"PMLc: waiting for the higher brain (agent 0) on /{prefix}.{q1} "
                       f"and /{prefix}.{q2}", file=sys.stderr)
+
+    def _listen(self, options: Mapping[str, Any]) -> None:
+        """Open the bridge over ZeroMQ, listening; say where, and how to come."""
+        key = options.get("key")
+        self.bridge = robotipc.initialize(1, backend=options.get("backend", "mqi"),
+                                          transport="zmq", endpoint=self.endpoint, key=key)
+        wait = self.first_by - self.opened
+        up_to = f" up to {wait:g} s" if wait < math.inf else ""
+        where = " (this machine only)" if local_only(self.endpoint) else ""
+        come = f"snarpy run AGENT --connect {self.endpoint.replace('0.0.0.0', 'HOST')}"
+        print(f"PMLc: waiting{up_to} for a higher brain on {self.endpoint}{where}: {come}"
+              f"{' --key FILE' if key else ''}", file=sys.stderr, flush=True)
 
     def query(self) -> bool:
         """Whether a directive is waiting (False once the peer has gone: the run ends).

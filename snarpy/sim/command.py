@@ -17,9 +17,11 @@ from snarpy.errors import SnarpyError
 from snarpy.options import (
     MAX_DURATION_S,
     add_run_options,
+    check_duration,
     check_endpoint,
     check_key,
     check_wait,
+    local_only,
 )
 from snarpy.sim.runner import run_brain, stop_on_signals
 from snarpy.view.watch import watching
@@ -97,6 +99,8 @@ def add_lower_arguments(parser: argparse.ArgumentParser) -> None:
                         help="wall seconds to wait for the higher brain (600)")
     add_run_options(parser, "runs/lower-WORLD", "sensor noise")
     parser.set_defaults(duration=None)  # the higher brain ends the run (END)
+    parser._option_string_actions["--duration"].help = (
+        "robot seconds at most (default: until the higher brain ends the run)")
 
 
 LISTEN = "tcp://127.0.0.1:5555"
@@ -105,17 +109,15 @@ LISTEN = "tcp://127.0.0.1:5555"
 def lower_from_args(args: argparse.Namespace) -> int:
     """``snarpy lower``: PMLc and the robot here, the higher brain wherever it connects
     from. The exit status: 0, 130 (interrupted), 2 (the higher brain went mid-run)."""
+    stop_on_signals()  # SIGTERM ends the run as Ctrl-C does: the outputs are written
     endpoint = check_endpoint(args.listen, "--listen")
     options = {"endpoint": endpoint, "wait": str(check_wait(args.wait))}
     if args.key is not None:
         options["key"] = check_key(args.key)
-    elif not endpoint.startswith(("ipc://", "tcp://127.", "tcp://localhost:", "tcp://[::1]:")):
+    elif not local_only(endpoint):
         print(f"snarpy lower: listening on {endpoint} without --key: anyone who can reach it "
               "can drive the robot", file=sys.stderr)
-    duration = MAX_DURATION_S if args.duration is None else args.duration
-    print(f"snarpy lower: waiting up to {args.wait:g} s for a higher brain on {endpoint} "
-          f"(snarpy run AGENT --connect {endpoint.replace('0.0.0.0', 'HOST')}"
-          f"{' --key FILE' if args.key else ''})", file=sys.stderr, flush=True)
+    duration = MAX_DURATION_S if args.duration is None else check_duration(args.duration)
     out = args.out or str(Path("runs") / f"lower-{Path(args.world).stem}")
     summary = _run(args, "PMLc", duration, options, out)
     if summary["ended"] == "peer gone":
