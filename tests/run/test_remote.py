@@ -272,3 +272,14 @@ def test_a_lisp_higher_brain_drives_a_listening_lower_brain(halves, tmp_path):
     summary = json.loads(out)
     assert summary["ended"] == "duration" and summary["collisions"] == 0
     assert summary["directives"]["DISTANCEQ"] > 100  # the Lisp brain was deciding
+
+
+def test_a_key_file_is_never_overwritten(tmp_path):
+    key = tmp_path / "run.key"
+    key.write_text("mine\n")
+    result = snarpy("key", str(key))
+    assert result.returncode == 2 and "exists already" in error_line(result.stderr)
+    assert key.read_text() == "mine\n"
+    not_a_key = snarpy("lower", "--key", str(key), "--wait", "1")
+    assert not_a_key.returncode == 2, not_a_key.stderr
+    assert f"{key} is not a key file" in error_line(not_a_key.stderr)
