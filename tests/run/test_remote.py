@@ -48,8 +48,10 @@ class Halves:
         command = [sys.executable, "-m", "snarpy", *args]
         if netns is not None:
             command = ["ip", "netns", "exec", netns, *command]
-        proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                text=True, env=ROOT_ENV)
+        proc = subprocess.Popen(
+            command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ROOT_ENV,
+            # as at a terminal, even if this test runs with SIGINT ignored (a background job)
+            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
         self.started.append(proc)
         return proc
 
