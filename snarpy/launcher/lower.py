@@ -18,9 +18,10 @@ END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
-def child_preexec(launcher: int) -> Callable[[], None]:
-    """What a child of the launcher (process B, a foreign higher brain) does before it runs,
-    in the forked child."""
+def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Callable[[], None]:
+    """What a child of ``launcher`` (process B, a foreign higher brain, a sweep's run) does
+    before it runs, in the forked child; ``on_parent_death`` is the signal the kernel sends
+    it if ``launcher`` dies first."""
 
     def prepare() -> None:
         # SIGINT means KeyboardInterrupt even when the launcher itself was started with
@@ -28,9 +29,9 @@ def child_preexec(launcher: int) -> Callable[[], None]:
         # and still write its outputs.
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         # If the launcher dies before B's bridge has met its own (so B cannot learn of it
-        # from the bridge), the kernel sends B a SIGTERM, which B ends on cleanly.
+        # from the bridge), the kernel sends B that signal, which B ends on cleanly.
         try:
-            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, on_parent_death, 0, 0, 0)
         except (OSError, AttributeError):
             pass
         if os.getppid() != launcher:  # it died already, before prctl took

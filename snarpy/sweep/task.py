@@ -11,7 +11,6 @@ thread that started it is the one waiting for it, so the signal cannot come earl
 
 from __future__ import annotations
 
-import ctypes
 import os
 import signal
 import subprocess
@@ -21,9 +20,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from snarpy.launcher.lower import child_preexec
 from snarpy.sweep.plan import Run
 
-_PR_SET_PDEATHSIG = 1  # linux/prctl.h
 END_TIMEOUT_S = 60.0  # an interrupted run writes its outputs, then exits
 
 # The runs this worker process has going, by sweep; sweeps told to stop start none.
@@ -33,20 +32,9 @@ _stopped: set[str] = set()
 
 
 def _preexec() -> Callable[[], None]:
-    worker = os.getpid()
-
-    def prepare() -> None:
-        # a worker may ignore SIGINT (see cluster.py), and a child would inherit that:
-        # the run must take SIGINT as a Ctrl-C
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        try:
-            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, signal.SIGINT, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-        if os.getppid() != worker:  # the worker died before prctl took
-            os._exit(1)
-
-    return prepare
+    # a worker may ignore SIGINT (see cluster.py), and a run would inherit that: the run
+    # must take SIGINT as a Ctrl-C, and be sent one if its worker dies
+    return child_preexec(os.getpid(), on_parent_death=signal.SIGINT)
 
 
 def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
