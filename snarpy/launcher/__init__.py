@@ -48,7 +48,7 @@ from snarpy.errors import SnarpyError
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
 from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, RemoteLower
 from snarpy.launcher.runs import OUTPUTS, Remote, Run
-from snarpy.launcher.signals import Interrupted, Signals
+from snarpy.launcher.signals import Interrupted, Signals, held
 
 if TYPE_CHECKING:
     from snarpy.agents import Agent
@@ -91,16 +91,18 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             gated = brain.lower_brain == "PMLc"
             if not gated:
                 brain.prepare(run)
-            lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
-                     else LowerBrain(run.lower_args(brain.lower_duration(run)), gated=gated,
-                                     brain=brain.lower_brain, feed_fd=watch.feed_fd))
+            with held():  # a Ctrl-C while B forks comes once `lower` is known, to stop it
+                lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
+                         else LowerBrain(run.lower_args(brain.lower_duration(run)),
+                                         gated=gated, brain=brain.lower_brain,
+                                         feed_fd=watch.feed_fd))
             if gated:
                 brain.prepare(run)
             watch.observe(brain.observe)
             watch.started()  # the live page's address is said once nothing failed to load
             wall_start = time.monotonic()
-            start(brain, run, signals, lower)
-            outcome = perform(brain, run, lower, signals, progress)
+            outcome = (start(brain, run, signals, lower)
+                       or perform(brain, run, lower, signals, progress))
             signals.quiet = True  # a second Ctrl-C must not cut the outputs short
             summary = finish(brain, run, lower, outcome, wall_start)
             watch.write(run.out, summary)
@@ -119,13 +121,20 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
     return summary
 
 
-def start(brain: HigherBrain, run: Run, signals: Signals, lower: LowerBrain | RemoteLower) -> None:
-    """Release the (gated) lower brain, then start the higher brain."""
-    signals.check()
+def start(brain: HigherBrain, run: Run, signals: Signals,
+          lower: LowerBrain | RemoteLower) -> Outcome | None:
+    """Release the (gated) lower brain, then start the higher brain: None once both run,
+    or how the run ended if a Ctrl-C or SIGTERM came first (the lower brain is stopped,
+    and the run is finished like any other, so its summary says so)."""
     run.clear_outputs()
-    lower.release()
-    brain.start(run, lower, signals.check)
-    signals.check()
+    try:
+        signals.check()
+        lower.release()
+        brain.start(run, lower, signals.check)
+        signals.check()
+    except KeyboardInterrupt as stop:
+        return _stopped(stop, lower)
+    return None
 
 
 def perform(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, signals: Signals,
@@ -133,9 +142,8 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, signa
     """Let the higher brain do its work; how it ended, and why if it failed."""
     try:
         return Outcome(brain.perform(run, lower, signals.check, progress))
-    except KeyboardInterrupt as stop:  # Interrupted, or a plain one from somewhere else
-        lower.stop(signal.SIGINT)
-        return Outcome(stop.ended if isinstance(stop, Interrupted) else "interrupted")
+    except KeyboardInterrupt as stop:
+        return _stopped(stop, lower)
     except robotipc.PeerGone as error:
         if run.remote is not None:  # it ended or died there: all we can know is the why
             return Outcome("failed", f"the lower brain at {run.remote.endpoint} went away "
@@ -154,6 +162,13 @@ def perform(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, signa
     except SnarpyError as error:
         lower.stop(signal.SIGINT)
         return Outcome("failed", str(error))
+
+
+def _stopped(stop: KeyboardInterrupt, lower: LowerBrain | RemoteLower) -> Outcome:
+    """A Ctrl-C or SIGTERM (``Interrupted``, or a plain KeyboardInterrupt from somewhere
+    else) ended the run: the lower brain is asked to stop and write its outputs."""
+    lower.stop(signal.SIGINT)
+    return Outcome(stop.ended if isinstance(stop, Interrupted) else "interrupted")
 
 
 def finish(brain: HigherBrain, run: Run, lower: LowerBrain | RemoteLower, outcome: Outcome,

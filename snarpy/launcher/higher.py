@@ -67,6 +67,7 @@ from snarpy.launcher.lower import (
     RemoteLower,
     child_preexec,
 )
+from snarpy.launcher.signals import held
 from snarpy.pml import pmlb
 from snarpy.resources import mqi_path
 
@@ -286,12 +287,14 @@ class ChildBrain(HigherBrain):
 
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         try:
-            self.proc = subprocess.Popen(
-                self.command, env={**os.environ, **self.environment(run)},
-                stdin=subprocess.DEVNULL, stdout=sys.stderr.fileno(), stderr=subprocess.PIPE,
-                process_group=0,  # the launcher passes Ctrl-C on, through the lower brain
-                preexec_fn=child_preexec(os.getpid()),
-            )
+            with held():  # a Ctrl-C now comes once self.proc is there, for close() to stop
+                self.proc = subprocess.Popen(
+                    self.command, env={**os.environ, **self.environment(run)},
+                    stdin=subprocess.DEVNULL, stdout=sys.stderr.fileno(),
+                    stderr=subprocess.PIPE,
+                    process_group=0,  # the launcher passes Ctrl-C on, through the lower brain
+                    preexec_fn=child_preexec(os.getpid()),
+                )
         except OSError as error:
             raise SnarpyError(f"cannot run the higher brain {self.command[0]!r}: "
                               f"{error.strerror}") from None

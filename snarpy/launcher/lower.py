@@ -28,6 +28,8 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Calla
         # SIGINT ignored (as background jobs are): it is how the launcher asks B to stop
         # and still write its outputs.
         signal.signal(signal.SIGINT, signal.SIG_DFL)
+        # The launcher holds them back while it forks (signals.held); the child must not.
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT, signal.SIGTERM))
         # If the launcher dies before B's bridge has met its own (so B cannot learn of it
         # from the bridge), the kernel sends B that signal, which B ends on cleanly.
         try:

@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import signal
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
+
+STOPPING = (signal.SIGINT, signal.SIGTERM)  # the signals that end a run
 
 
 class Interrupted(KeyboardInterrupt):
@@ -36,10 +40,22 @@ class Signals:
             raise Interrupted(self.received)
 
     def __enter__(self) -> Signals:
-        for signum in (signal.SIGINT, signal.SIGTERM):
+        for signum in STOPPING:
             self._saved[signum] = signal.signal(signum, self._handle)
         return self
 
     def __exit__(self, *exc: object) -> None:
         for signum, handler in self._saved.items():
             signal.signal(signum, handler)
+
+
+@contextmanager
+def held() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM back while a child is started: one that comes meanwhile is
+    raised as the block ends, once the child is known (so it can be stopped), never between
+    the fork and the assignment. The child unblocks them itself (``child_preexec``)."""
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, STOPPING)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)

@@ -136,6 +136,37 @@ def test_ctrl_c_before_the_lower_brain_began_is_interrupted_with_a_summary(clean
         assert "ended: interrupted" in printed and (out / "trajectory.csv").is_file()
 
 
+# A Ctrl-C that lands while the launcher starts the higher brain (here, on purpose, just
+# after the program was started, before the two sides met).
+STOPPED_WHILE_STARTING = """
+import os, signal, sys, time
+from snarpy.launcher import run_agent
+from snarpy.launcher.higher import ChildBrain
+
+class StoppedWhileStarting(ChildBrain):
+    def start(self, run, lower, check):
+        super().start(run, lower, check)
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(30)
+
+brain = StoppedWhileStarting([sys.executable, sys.argv[1], "ever"])
+print(run_agent("ever", higher=brain, duration=100000, out_dir=sys.argv[2])["ended"])
+"""
+
+
+def test_ctrl_c_while_the_higher_brain_starts_still_finishes_the_run(clean_after):
+    out = clean_after / "starting"
+    result = subprocess.run(
+        [sys.executable, "-c", STOPPED_WHILE_STARTING, str(BRAIN), str(out)],
+        capture_output=True, text=True, env=ROOT_ENV, timeout=120,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    assert result.returncode == 0, result.stderr  # not a KeyboardInterrupt out of run_agent
+    assert result.stdout.strip() == "interrupted"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ended"] == "interrupted" and summary["agent"] == "foreign_brain"
+    assert wait_until(lambda: not any(str(BRAIN) in c for c in processes().values()), 10)
+
+
 @pytest.mark.parametrize("victim", ["higher", "lower"])
 def test_either_brain_dying_ends_a_foreign_run_in_one_line(clean_after, victim):
     out = clean_after / victim
