@@ -16,7 +16,16 @@ $(MANIFEST): FORCE
 	@find snarpy -name '*.py' -not -path '*/__pycache__/*' | sort > $@.new
 	@cmp -s $@.new $@ && rm -f $@.new || mv $@.new $@
 
-$(STAMP): pyproject.toml CMakeLists.txt $(wildcard mqi/*.c mqi/*.h) $(MANIFEST)
+# mqI links libzmq where the build finds it: installing (or removing) libzmq3-dev later
+# changes this file, so the next make rebuilds mqI with (or without) ZeroMQ.
+ZMQ := $(VENV)/.snarpy-libzmq
+
+$(ZMQ): FORCE
+	@mkdir -p $(VENV)
+	@(pkg-config --modversion libzmq 2>/dev/null || echo none) > $@.new
+	@cmp -s $@.new $@ && rm -f $@.new || mv $@.new $@
+
+$(STAMP): pyproject.toml CMakeLists.txt $(wildcard mqi/*.c mqi/*.h) $(MANIFEST) $(ZMQ)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'

@@ -192,7 +192,11 @@ def test_a_stop_during_start_up_is_one_line_and_leaves_nothing(clean_after, sig,
         assert len(stderr.strip().splitlines()) == 1, stderr
         assert stderr.startswith("snarpy: stopped by SIGTERM")
     elif stderr.strip():  # stopped while starting: the one line says so
-        assert stderr.strip().splitlines() == ["snarpy: interrupted"]
+        began = f"snarpy: interrupted before the run began; wrote {out}/summary.json"
+        # before the brains met, or as they met (a summary then says it was interrupted)
+        assert stderr.strip().splitlines() in (["snarpy: interrupted"], [began])
+        if (out / "summary.json").exists():
+            assert json.loads((out / "summary.json").read_text())["ended"] == "interrupted"
     else:  # it had just started performing: an ordinary interrupted run
         assert "ended: interrupted" in stdout
 
