@@ -82,7 +82,9 @@ class ReasonerBrain(HigherBrain):
         raise SnarpyError(f"the lower brain died: {lower.complaint()}")
 
     def report(self) -> dict[str, Any]:
-        report: dict[str, Any] = {"reasoner_file": str(self.kl_file)}
+        # (a Ctrl-C as the brains meet can stop the run before the reasoner serves)
+        report: dict[str, Any] = {"reasoner_file": str(self.kl_file),
+                                  "reasoner_ended": "not started"}
         if self.reasoner is not None:
             served, seconds = self.reasoner.served, self.reasoner.seconds
             report.update(

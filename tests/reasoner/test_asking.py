@@ -180,7 +180,9 @@ def test_ctrl_c_while_the_brain_starts_is_interrupted_in_one_line(clean_after):
     lines = err.strip().splitlines()
     if (out / "summary.json").exists():
         summary = json.loads((out / "summary.json").read_text())
-        assert summary["ended"] == "interrupted" and summary["reasoner_ended"] == "interrupted"
+        assert summary["ended"] == "interrupted"
+        # stopped while serving, or as the two met, before the reasoner served
+        assert summary["reasoner_ended"] in ("interrupted", "not started")
         if "sim_seconds" not in summary:  # the brain had not begun the run
             assert lines == [f"snarpy: interrupted before the run began; wrote {out}/summary.json"]
         else:
