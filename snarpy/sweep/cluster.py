@@ -1,9 +1,12 @@
 """Where a sweep's runs run: Dask distributed workers, local or on other machines.
 
-By default a ``LocalCluster`` of N worker processes (one thread each: a run is a process
-of its own, so a worker only waits for it) on the loopback address, closed when the sweep
-ends. Given ``--scheduler tcp://host:8786`` the sweep is a client of a cluster started
-with Dask's own ``dask scheduler`` and ``dask worker`` commands, and leaves it running.
+By default a ``LocalCluster`` of N workers, threads in the sweep's own process: a run is a
+process of its own (``snarpy run``), so a worker only starts it and waits, and worker
+processes would add nothing but their start-up (about 1.5 s of Dask importing itself in
+each, and half a second to close, against 0.05 s for threads: most of a local sweep's
+fixed cost). Given ``--scheduler tcp://host:8786`` the sweep is a client of a cluster
+started with Dask's own ``dask scheduler`` and ``dask worker`` commands (worker processes,
+on any machine), and leaves it running.
 Either way the runs are the same: ``snarpy.sweep.task.run_one`` on some worker.
 """
 
@@ -12,8 +15,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
-import signal
-import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -36,30 +37,9 @@ def distributed() -> Any:
 
 
 @contextlib.contextmanager
-def _sigint_ignored() -> Iterator[None]:
-    """Worker processes started in here ignore SIGINT (a disposition that survives exec).
-
-    A Ctrl-C at the terminal reaches the whole foreground process group, and a worker
-    that took it would die mid-task (asyncio turns it into KeyboardInterrupt): the sweep,
-    not each worker, decides how its runs stop. The price: a Ctrl-C in the second or two
-    while the workers start is lost, and the user presses it again. Holding SIGINT back
-    (blocking it) instead does not reach the workers, which unblock it. Only the main
-    thread may change signal dispositions.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-@contextlib.contextmanager
 def connect(workers: int | None = None, scheduler: str | None = None) -> Iterator[Any]:
     """A Dask ``Client``: of the cluster at ``scheduler``, or of a new local cluster of
-    ``workers`` processes (default: one per core) that is gone when the block ends."""
+    ``workers`` (default: one per core) that is gone when the block ends."""
     dd = distributed()
     if scheduler:
         try:
@@ -73,10 +53,11 @@ def connect(workers: int | None = None, scheduler: str | None = None) -> Iterato
     count = workers or os.cpu_count() or 1
     if count < 1:
         raise SnarpyError(f"--workers must be at least 1, not {count}")
-    with _sigint_ignored():
-        cluster = dd.LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", dashboard_address=None,
-                                  memory_limit=0, silence_logs=logging.ERROR)
+    # Threads get no signal (Python gives them all to the main thread): a Ctrl-C is the
+    # sweep's, which then stops the runs (``execute``).
+    cluster = dd.LocalCluster(n_workers=count, threads_per_worker=1, processes=False,
+                              dashboard_address=None, memory_limit=0,
+                              silence_logs=logging.ERROR)
     try:
         with dd.Client(cluster) as client:
             yield client

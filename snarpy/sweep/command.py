@@ -24,7 +24,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=60.0,
                         help="robot seconds each run lasts, lockstep (60)")
     parser.add_argument("--workers", type=int, default=None,
-                        help="local Dask worker processes (default: one per core)")
+                        help="local Dask workers (default: one per core)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="run on the Dask cluster there (tcp://host:8786) instead")
     parser.add_argument("--out", default=None, help="the sweep's directory (sweeps/AGENT)")

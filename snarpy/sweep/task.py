@@ -25,15 +25,16 @@ from snarpy.sweep.plan import Run
 
 END_TIMEOUT_S = 60.0  # an interrupted run writes its outputs, then exits
 
-# The runs this worker process has going, by sweep; sweeps told to stop start none.
+# The runs this process's workers have going, by sweep; sweeps told to stop start none.
 _lock = threading.Lock()
 _running: dict[str, set[subprocess.Popen]] = {}
 _stopped: set[str] = set()
 
 
 def _preexec() -> Callable[[], None]:
-    # a worker may ignore SIGINT (see cluster.py), and a run would inherit that: the run
-    # must take SIGINT as a Ctrl-C, and be sent one if its worker dies
+    # a worker may ignore SIGINT (a `dask worker` started in the background), and a run
+    # would inherit that: the run must take SIGINT as a Ctrl-C, and be sent one if its
+    # worker dies
     return child_preexec(os.getpid(), on_parent_death=signal.SIGINT)
 
 
