@@ -36,6 +36,8 @@ from snarpy.pml.reasoner_protocol import Client, ReasonerError, error_reply, rep
 
 __all__ = ["Client", "Reasoner", "ReasonerError", "serve_file"]
 
+IDLE_S = 0.2  # how often serve() asks its idle() whether to stop, busy or not
+
 
 class _Refused(SnarpyError):
     """A request that gets an ERROR reply."""
@@ -61,18 +63,22 @@ class Reasoner:
     # -- serving --------------------------------------------------------------------
     def serve(self, idle: Callable[[], bool] | None = None) -> str:
         """Answer requests until BYE (returns ``"bye"``) or the client is gone (``"peer
-        gone"``). ``idle()`` is called about every 0.2 s while nothing arrives; when it
-        returns True serving ends (``"stopped"``). The reason is also kept in ``ended``."""
+        gone"``). ``idle()`` is called about every 0.2 s, between requests while they come
+        and as the wait for one times out; when it returns True serving ends
+        (``"stopped"``). The reason is also kept in ``ended``."""
         self.ended = self._serve(idle)
         return self.ended
 
     def _serve(self, idle: Callable[[], bool] | None) -> str:
+        asked = time.monotonic()  # when idle() was last asked
         while not self.done:
-            try:
-                message = self.bridge.receive(timeout=0.2)
-            except robotipc.ReceiveTimeout:
-                if idle is not None and idle():
+            if idle is not None and time.monotonic() - asked >= IDLE_S:
+                asked = time.monotonic()  # a busy run is asked too: a stop is never missed
+                if idle():
                     return "stopped"
+            try:
+                message = self.bridge.receive(timeout=IDLE_S)
+            except robotipc.ReceiveTimeout:
                 continue
             except robotipc.PeerGone:
                 return "peer gone"

@@ -6,6 +6,8 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -157,3 +159,39 @@ def test_a_prolog_brain_speaks_it_too(prefix, tmp_path):
         if server.poll() is None:
             server.kill()
             server.wait()
+
+
+def test_a_reasoner_kept_busy_still_asks_whether_to_stop(prefix):
+    """serve(idle) asks idle() every 0.2 s even while requests never stop coming (a run
+    in charge asks all the time): else a Ctrl-C remembered by the launcher would wait for
+    a lull that never comes."""
+    from snarpy import robotipc
+    from snarpy.kl import KL
+    from snarpy.pml.reasoner_protocol import request
+    from snarpy.reasoner import Reasoner
+
+    served = robotipc.open_bridge(0, 702, 703, prefix=prefix)
+    asking = robotipc.open_bridge(1, 702, 703, prefix=prefix)
+    stop, ended = threading.Event(), []
+    reasoner = Reasoner(KL(), served)
+    server = threading.Thread(target=lambda: ended.append(reasoner.serve(stop.is_set)))
+    server.start()
+    try:
+        answers, unanswered = 0, False
+        deadline = time.monotonic() + 30  # (without the busy check it would never stop)
+        while not unanswered and time.monotonic() < deadline:
+            asking.send(request("ASKIF", "a"))
+            if answers == 20:
+                stop.set()  # mid-stream: the requests go on as fast as they are answered
+            try:
+                asking.receive(timeout=1)
+                answers += 1
+            except robotipc.ReceiveTimeout:  # the request it did not take, having stopped
+                unanswered = True
+        server.join(timeout=5)
+        assert unanswered and ended == ["stopped"] and answers > 20
+    finally:
+        stop.set()
+        asking.shutdown()
+        server.join(timeout=5)
+        served.shutdown()
