@@ -4,15 +4,17 @@ usage: python benchmarks/sim.py [--json] [--seconds S]
 
 Measures, in one run on this machine:
   avoid_x_real_time    simulated seconds per wall second: the Avoid brain on the Pioneer
-                       in `walls` (lockstep, brain + 16 sonars at 10 Hz + physics), the
-                       median of three runs of S simulated seconds
+                       in `walls` (lockstep, brain + the 6 sonars it reads at 10 Hz +
+                       physics), the median of three runs of S simulated seconds
   physics_x_real_time  the same world and robot driving in circles, physics steps only
   avoid_x_cpu_time     the same per second of this process's CPU time (less sensitive to
                        other work on the machine)
   avoid_to_physics     each Avoid run's speed over that of physics alone run just after it
                        (the median): the share of a tick's time that is physics (1.0:
                        sensing and the brain would cost nothing)
-  sensing_tick_us      one sensing tick: all 16 sonars, one rayTestBatch (median, in µs)
+  sensing_tick_us      one sensing tick as Avoid reads it: its three groups, 6 of the 16
+                       sonars, one rayTestBatch each, cast on first read (median, in µs)
+  sensing_ring_us      one sensing tick that reads all 16 sonars, one rayTestBatch (median)
   camera_frame_ms      one camera frame: the Pioneer's 64 x 48 TinyRenderer image in
                        `colours`, segmented and classified (median, in ms)
   shade_ms             robot.camera.shade() on a new tick: a frame and the answer (median)
@@ -73,7 +75,10 @@ def physics_alone(seconds: float) -> float:
         disconnect(client)
 
 
-def sensing_tick_us(ticks: int = 2000) -> float:
+def sensing_tick_us(ticks: int = 2000) -> dict[str, float]:
+    """Median µs of one sensing tick as Avoid reads it (``sensing_tick_us``: the tick's
+    start and its three groups, 6 of the 16 sonars) and of the whole ring
+    (``sensing_ring_us``: all 16, what a recorder of every reading pays), from a few poses."""
     from snarpy.sim.bullet import connect, disconnect
     from snarpy.sim.robots.pioneer import Pioneer
     from snarpy.sim.world import World, load_world
@@ -83,14 +88,21 @@ def sensing_tick_us(ticks: int = 2000) -> float:
         world = World(load_world("walls"), client)
         robot = Pioneer(world)
         robot.move(0.3, 0.3)
-        times = []
+        avoid, ring = [], []
         for i in range(ticks):
             if i % 10 == 0:
                 world.step()  # look from a few different poses
             start = time.perf_counter()
             robot.sense()
-            times.append(time.perf_counter() - start)
-        return statistics.median(times) * 1e6
+            if i % 2:
+                for group in ("front", "left-front", "right-front"):
+                    min(s.distance() for s in robot.range[group])
+                avoid.append(time.perf_counter() - start)
+            else:
+                robot.range.readings.min()
+                ring.append(time.perf_counter() - start)
+        return {"sensing_tick_us": round(statistics.median(avoid) * 1e6, 1),
+                "sensing_ring_us": round(statistics.median(ring) * 1e6, 1)}
     finally:
         disconnect(client)
 
@@ -221,7 +233,7 @@ def measure(seconds: float, avoid_only: bool) -> dict:
         "physics_x_real_time": round(statistics.median(r["physics_x"] for r in runs), 1),
         "avoid_to_physics": round(statistics.median(r["x_real_time"] / r["physics_x"]
                                                     for r in runs), 3),
-        "sensing_tick_us": round(sensing_tick_us(), 1),
+        **sensing_tick_us(),
         "avoid_collisions": sum(r["collisions"] for r in runs),
         "avoid_distance_m": [r["distance_m"] for r in runs],
         "sim_seconds_per_run": seconds,

@@ -1,11 +1,13 @@
 """The range-sensor core shared by every robot: beams cast as rays, read Pyro's way.
 
 A ``Beam`` is one sonar or IR sensor: a position and heading on the robot, a cone width
-and a maximum range. ``RangeArray`` samples each cone with a few rays and casts *all* the
-beams of a robot in one ``rayTestBatch`` per sensing tick (numpy arrays in and out); a
-beam reads the nearest hit of its rays, clipped to its maximum range, with optional
-seeded Gaussian noise. Rays are cast with the world's collision mask, so a robot never
-sees its own wheels or legs.
+and a maximum range. ``RangeArray`` samples each cone with a few rays and casts them
+lazily: a sensing tick only notes where the robot is, and a beam is cast the first time
+it is read in that tick, a group's unread beams together in one ``rayTestBatch``; a
+brain that reads 6 of 16 sonars pays for 6 (Pyro's semantics hold: every reading is of
+the current tick). A beam reads the nearest hit of its rays, clipped to its maximum
+range, with optional seeded Gaussian noise. Rays are cast with the world's collision
+mask, so a robot never sees its own wheels or legs.
 
 ``RangeDevice`` is what a brain sees as ``robot.range``: indexable by sensor number or by
 Pyro group name (``robot.range["front"]``), each sensor with ``.distance(unit=None)``, in
@@ -50,7 +52,14 @@ class Beam:
 
 
 class RangeArray:
-    """All beams of one robot, cast together.
+    """All beams of one robot, cast lazily: each tick, on first read, only the beams read.
+
+    ``aim`` starts a tick: it keeps the sensor frame (where the body was at the tick) and
+    draws the tick's noise for every beam, read or not, so that the random stream, and so
+    every reading, is the same whichever beams a brain reads. ``read(beams)`` casts those
+    of ``beams`` not yet cast this tick in one ``rayTestBatch`` (a group read twice costs
+    once) from the kept frame: a reading asked for after the world has moved on (a
+    higher brain's question between ticks) is still of the tick, as Pyro's are.
 
     ``rays_per_beam`` rays sample each cone, one through the middle of each of that many
     equal slices (one ray: along the axis);
@@ -60,6 +69,7 @@ class RangeArray:
     is only applied to results); distances are still measured from the sensor.
     ``noise`` is the standard deviation of multiplicative Gaussian noise (0.01 = 1 %),
     drawn from a generator seeded with ``seed``, so a seeded run repeats exactly.
+    ``batches`` and ``rays_cast`` count what was cast (for tests and benchmarks).
     """
 
     def __init__(
@@ -77,7 +87,7 @@ class RangeArray:
         self.max_range = np.array([b.max_range for b in self.beams])
         # one ray through the middle of each of n equal slices of the cone
         offsets = (np.arange(self.rays_per_beam) + 0.5) / self.rays_per_beam - 0.5
-        origins, ends, skins = [], [], []
+        origins, ends, skins, spans = [], [], [], []
         for b in self.beams:
             for f in offsets:
                 a = math.radians(b.heading + f * b.cone)
@@ -86,36 +96,92 @@ class RangeArray:
                 origins.append((b.x + skin * dx, b.y + skin * dy, b.z))
                 ends.append((b.x + b.max_range * dx, b.y + b.max_range * dy, b.z))
                 skins.append(skin)
-        self._origins = np.array(origins, dtype=float)  # body frame, (rays, 3)
-        self._ends = np.array(ends, dtype=float)
-        self._both = np.vstack([self._origins, self._ends])  # one matrix product per tick
-        self._skins = np.array(skins, dtype=float)
-        self._spans = np.array([b.max_range for b in self.beams for _ in offsets]) - self._skins
+                spans.append(b.max_range - skin)
+        self._both = np.array(origins + ends, dtype=float)  # body frame: (2 x rays, 3)
+        self._skins, self._spans = skins, spans  # per ray: where it starts, how far it runs
         self._rng = np.random.default_rng(seed)
-
-    def cast(self, position: Sequence[float], orientation: Sequence[float]) -> np.ndarray:
-        """Distances in metres, one per beam, for the body at ``position`` (x, y, z in m)
-        with quaternion ``orientation`` (x, y, z, w)."""
+        self._values = self.max_range.tolist()  # metres, per beam, as last cast
+        self._cast = [False] * len(self.beams)  # cast this tick?
+        self._normals: list[float] | None = None  # this tick's noise: one draw a beam
+        self._limits = self.max_range.tolist()
+        self._frame: tuple[Sequence[float], Sequence[float]] | None = None
+        self._rays: list[list[float]] | None = None  # this tick's rays in the world frame
+        self._rows: dict[tuple[int, ...], tuple[list[int], list[int]]] = {}
+        self.batches = self.rays_cast = 0
         from snarpy.sim.bullet import p
 
-        rotation = np.array(p.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-        both = self._both @ rotation.T + np.asarray(position, dtype=float)
-        n = len(self._origins)
+        self._ray_test, self._matrix = p.rayTestBatch, p.getMatrixFromQuaternion  # hot: bound once
+
+    def aim(self, position: Sequence[float], orientation: Sequence[float]) -> None:
+        """Start a tick with the body at ``position`` (x, y, z in m) and quaternion
+        ``orientation`` (x, y, z, w): every reading from now on is of this frame."""
+        self._frame = (position, orientation)
+        self._rays = None
+        self._cast = [False] * len(self.beams)
+        if self.noise > 0:  # drawn whether read or not: the same stream every run
+            self._normals = self._rng.standard_normal(len(self.beams)).tolist()
+
+    def read(self, beams: Sequence[int]) -> None:
+        """Make sure ``beams`` (indices) hold this tick's readings: those not yet cast
+        this tick are cast, together."""
+        cast = self._cast
+        for i in beams:
+            if not cast[i]:  # the first unread one: cast what is still unread
+                self._cast_beams(tuple(i for i in beams if not cast[i]))
+                return
+
+    def reading(self, beam: int) -> float:
+        """Beam ``beam``'s reading this tick, in metres (cast now if not yet)."""
+        if self._cast[beam]:
+            return self._values[beam]
+        self._cast_beams((beam,))
+        return self._values[beam]
+
+    def readings(self) -> np.ndarray:
+        """Every beam's reading this tick, in metres (the unread ones cast now)."""
+        self.read(range(len(self.beams)))
+        return np.array(self._values)
+
+    def _cast_beams(self, beams: tuple[int, ...]) -> None:
+        """One ``rayTestBatch`` for the rays of ``beams``, from this tick's frame; each
+        beam reads its nearest ray, noisy and clipped to its range if noise is on."""
+        rays = self._rays
+        if rays is None:  # every ray at once, once a tick: the same numbers every time
+            if self._frame is None:
+                raise SnarpyError("range sensors read before the robot sensed a tick")
+            position, orientation = self._frame
+            rotation = np.array(self._matrix(orientation)).reshape(3, 3)
+            # plain lists: pybullet reads them faster than numpy rows
+            rays = self._rays = (self._both @ rotation.T + np.asarray(position)).tolist()
+        starts, stops = self._rows.get(beams) or self._plan(beams)
         # one thread: for a few dozen rays Bullet's thread pool costs more than it saves
-        hits = p.rayTestBatch(
-            both[:n], both[n:], numThreads=1, collisionFilterMask=self.mask,
-            physicsClientId=self.client,
+        hits = self._ray_test(
+            [rays[i] for i in starts], [rays[i] for i in stops], numThreads=1,
+            collisionFilterMask=self.mask, physicsClientId=self.client,
         )
+        self.batches += 1
+        self.rays_cast += len(hits)
         # a miss reports object -1 with hit fraction 1.0, so the fractions are all we need
-        fraction = np.fromiter((h[2] for h in hits), dtype=float, count=len(hits))
-        per_ray = self._skins + fraction * self._spans
-        distance = per_ray.reshape(len(self.beams), self.rays_per_beam).min(axis=1)
-        if self.noise > 0:
-            distance *= 1.0 + self.noise * self._rng.standard_normal(len(self.beams))
-            # np.clip costs tens of microseconds here; the two ufuncs a fraction of that
-            np.maximum(distance, 0.0, out=distance)
-            np.minimum(distance, self.max_range, out=distance)
-        return distance
+        skins, spans = self._skins, self._spans
+        far = [skins[r] + h[2] * spans[r] for r, h in zip(starts, hits, strict=True)]
+        k, normals, values, cast = self.rays_per_beam, self._normals, self._values, self._cast
+        for j, beam in enumerate(beams):
+            distance = min(far[j * k:j * k + k])
+            if normals is not None:
+                distance *= 1.0 + self.noise * normals[beam]
+                distance = min(max(distance, 0.0), self._limits[beam])
+            values[beam] = distance
+            cast[beam] = True
+
+    def _plan(self, beams: tuple[int, ...]) -> tuple[list[int], list[int]]:
+        """The rows of ``beams``' rays' starts and ends in the rays matrix, kept for the
+        next tick (a brain reads the same groups again and again)."""
+        k, n = self.rays_per_beam, len(self._skins)
+        starts = [beam * k + r for beam in beams for r in range(k)]
+        plan = (starts, [i + n for i in starts])
+        if len(self._rows) < 256:  # groups, and what is left of one partly read
+            self._rows[beams] = plan
+        return plan
 
 
 def _exit_distance(
@@ -147,8 +213,13 @@ class Sensor:
         self.device, self.index = device, index
 
     def distance(self, unit: str | None = None) -> float:
-        """The latest reading in ``unit`` (default: the device's ``units``)."""
-        return self.device.convert(float(self.device.readings[self.index]), unit, self.index)
+        """This tick's reading in ``unit`` (default: the device's ``units``); the first
+        read of a beam in a tick casts it."""
+        device = self.device
+        meters = device.array.reading(self.index)
+        if unit is None and device.units == "ROBOTS":  # what a Pyro brain asks, every tick
+            return meters / device.robot_diameter
+        return device.convert(meters, unit, self.index)
 
     @property
     def value(self) -> float:
@@ -182,8 +253,8 @@ class RangeDevice:
     ) -> None:
         self.array, self.robot_diameter, self.raw_per_meter = array, robot_diameter, raw_per_meter
         self.groups = {name: tuple(ix) for name, ix in groups.items()}
-        self.readings = array.max_range.copy()
         self._sensors = [Sensor(self, i) for i in range(len(array.beams))]
+        self._all = tuple(range(len(array.beams)))
         self._units = "ROBOTS"
         self.units = units
 
@@ -221,22 +292,38 @@ class RangeDevice:
         return self.convert(float(self.array.max_range.max()))
 
     def update(self, position: Sequence[float], orientation: Sequence[float]) -> None:
-        """Cast every beam once (one ``rayTestBatch``) and keep the readings."""
-        self.readings = self.array.cast(position, orientation)
+        """Start a sensing tick with the sensors' body at this frame; nothing is cast
+        until a reading is asked for (``RangeArray``)."""
+        self.array.aim(position, orientation)
+
+    @property
+    def readings(self) -> np.ndarray:
+        """Every sensor's reading this tick, in metres: casts the ones not read yet (a
+        recorder of the whole ring pays for it; a brain reading three groups does not)."""
+        return self.array.readings()
 
     def __getitem__(self, key: int | str | slice) -> Sensor | list[Sensor]:
+        """A sensor by number (cast when its distance is read), or a group by name or a
+        slice, whose unread sensors are cast together now: one ray batch per group."""
         if isinstance(key, str):
             try:
-                return [self._sensors[i] for i in self.groups[key]]
+                beams = self.groups[key]
             except KeyError:
                 known = ", ".join(sorted(self.groups))
                 raise UnknownGroup(f"unknown sensor group '{key}' (known: {known})") from None
+            self.array.read(beams)
+            return [self._sensors[i] for i in beams]
+        if isinstance(key, slice):
+            beams = self._all[key]
+            self.array.read(beams)
+            return [self._sensors[i] for i in beams]
         return self._sensors[key]
 
     def __len__(self) -> int:
         return len(self._sensors)
 
     def __iter__(self) -> Iterator[Sensor]:
+        self.array.read(self._all)  # a loop over the device reads the whole ring: one batch
         return iter(self._sensors)
 
     @property

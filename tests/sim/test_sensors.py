@@ -98,3 +98,76 @@ def test_noise_is_seeded(sim):
     b = sim(WALLS, noise=0.05, seed=7).robot.range["front"][0].distance()
     c = sim(WALLS, noise=0.05, seed=8).robot.range["front"][0].distance()
     assert a == b != c
+
+
+# -- lazy sensing: what is read is cast, once a tick, and is of that tick -------------------
+
+def drive(s, steps: int) -> None:
+    """Physics steps with no sensing tick among them (the world moves on)."""
+    for _ in range(steps):
+        s.world.step()
+
+
+def test_a_reading_is_of_the_current_tick(sim):
+    s = sim(WALLS, noise=0.0)
+    before = s.robot.range["front"][0].distance("METERS")
+    s.robot.move(0.5, 0)
+    drive(s, 10)  # half a second towards the wall ahead
+    assert s.robot.range["front"][0].distance("METERS") == before  # still the old tick's
+    s.robot.sense()  # a new tick
+    after = s.robot.range["front"][0].distance("METERS")
+    assert after < before - 0.1
+    # the wall, seen from where the robot is now (it drifts a little off the axis)
+    assert after == pytest.approx(front_expected() - s.robot.pose.x, abs=0.015)
+
+
+def test_a_beam_first_read_after_the_world_moved_on_reads_as_at_its_tick(sim):
+    """A higher brain's question may come between ticks: the answer is the tick's, as if
+    it had been cast at the tick (noise and all)."""
+    now, later = sim(WALLS, seed=3), sim(WALLS, seed=3)
+    for s in (now, later):
+        s.robot.move(0.5, 0.2)
+        drive(s, 6)
+        s.robot.sense()
+    at_tick = [x.distance() for x in now.robot.range["front-all"]]
+    drive(later, 3)
+    assert [x.distance() for x in later.robot.range["front-all"]] == at_tick
+
+
+def test_a_group_read_twice_in_a_tick_casts_once(sim):
+    s = sim(WALLS)
+    array = s.robot.range.array
+    first = [x.distance() for x in s.robot.range["front"]]
+    assert (array.batches, array.rays_cast) == (1, 2 * array.rays_per_beam)
+    again = [x.distance() for x in s.robot.range["front"]]
+    assert s.robot.range[3].distance() == first[0]  # one of them, by number
+    assert again == first and array.batches == 1
+    s.robot.sense()
+    s.robot.range["front"]
+    assert array.batches == 2  # a new tick reads anew
+
+
+def test_unread_beams_are_not_cast_and_a_group_is_one_batch(sim):
+    s = sim(WALLS)
+    array = s.robot.range.array
+    s.robot.range["front-left"]  # 1, 2, 3
+    s.robot.range["front-all"]  # 1..6: only 4, 5, 6 are left to cast
+    assert array.batches == 2 and array.rays_cast == 6 * array.rays_per_beam
+    assert array._cast == [i in range(1, 7) for i in range(16)]
+    assert len(s.robot.range.readings) == 16  # the whole ring: the other ten, together
+    assert array.batches == 3 and array.rays_cast == 16 * array.rays_per_beam
+
+
+def test_what_a_brain_reads_never_changes_a_reading(sim):
+    """The noise of every beam is drawn every tick, read or not: a beam reads the same
+    whichever others were read before it, so lazy sensing keeps a seeded run's path."""
+    every, some = sim(WALLS, noise=0.05, seed=5), sim(WALLS, noise=0.05, seed=5)
+    for tick in range(4):
+        ring = every.robot.range.readings
+        if tick % 2:
+            assert some.robot.range[4].distance("METERS") == ring[4]
+        for s in (every, some):
+            s.robot.move(0.3, 0.3)
+            drive(s, 2)
+            s.robot.sense()
+    assert [x.distance() for x in some.robot.range] == [x.distance() for x in every.robot.range]
