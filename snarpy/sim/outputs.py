@@ -26,25 +26,37 @@ CSV_COLUMNS = (
 
 @dataclass
 class Trajectory:
-    """The robot's state once per brain tick, and the distance it has travelled."""
+    """The robot's state once per brain tick, the distance it has travelled and, once
+    ``measure`` has run after the last tick, its clearance at each tick
+    (``snarpy.sim.clearance``)."""
 
     rows: list[tuple] = field(default_factory=list)
     distance_m: float = 0.0
-    min_range_m: float = math.inf
+    clearance: list[float] = field(default_factory=list)  # m, one per row; NaN: no obstacle
     contact_points: list[tuple[float, float]] = field(default_factory=list)
 
     def record(
-        self, t: float, pose: Pose, translate: float, rotate: float, min_range_m: float,
-        stall: bool, collisions: int,
+        self, t: float, pose: Pose, translate: float, rotate: float, stall: bool,
+        collisions: int,
     ) -> None:
         if self.rows:
             _, x0, y0, *_ = self.rows[-1]
             self.distance_m += math.hypot(pose.x - x0, pose.y - y0)
-        self.min_range_m = min(self.min_range_m, min_range_m)
-        self.rows.append(
-            (t, pose.x, pose.y, pose.heading, translate, rotate, min_range_m, int(stall),
-             collisions)
-        )
+        self.rows.append((t, pose.x, pose.y, pose.heading, translate, rotate, int(stall),
+                          collisions))
+
+    def measure(self, spec: WorldSpec, footprint: tuple[float, float, float, float]) -> None:
+        """Every row's clearance, all at once: the robot's footprint against ``spec``'s
+        obstacles at the row's pose."""
+        from snarpy.sim.clearance import clearances
+
+        self.clearance = clearances(spec, footprint, [r[1:4] for r in self.rows]).tolist()
+
+    @property
+    def min_clearance(self) -> float | None:
+        """The nearest the robot came to an obstacle (m), None if no row has one."""
+        known = [c for c in self.clearance if not math.isnan(c)]
+        return min(known) if known else None
 
 
 def pose_dict(pose: Pose) -> dict[str, float]:
@@ -62,12 +74,15 @@ def read_summary(out_dir: str | Path) -> dict[str, Any]:
 
 
 def write_trajectory_csv(path: str | Path, trajectory: Trajectory) -> None:
+    """One line per row; ``min_range_m`` is the row's clearance (empty if the world has
+    no obstacle, or before ``Trajectory.measure``)."""
+    clearance = trajectory.clearance or [math.nan] * len(trajectory.rows)
     with open(path, "w", newline="", encoding="utf-8") as f:
         out = csv.writer(f)
         out.writerow(CSV_COLUMNS)
-        for t, x, y, h, tr, ro, mr, st, co in trajectory.rows:
+        for (t, x, y, h, tr, ro, st, co), mr in zip(trajectory.rows, clearance, strict=True):
             out.writerow([f"{t:.3f}", f"{x:.4f}", f"{y:.4f}", f"{h:.2f}", f"{tr:.3f}",
-                          f"{ro:.3f}", f"{mr:.4f}", st, co])
+                          f"{ro:.3f}", "" if math.isnan(mr) else f"{mr:.4f}", st, co])
 
 
 def plot_trajectory(path: str | Path, spec: WorldSpec, trajectory: Trajectory, title: str) -> None:

@@ -94,6 +94,7 @@ def run_brain(
         for watcher in watchers:
             watcher.end(clock.time, bot)
         trajectory.contact_points = list(bot.contact_points)
+        trajectory.measure(spec, bot.footprint)
         summary = _summary(mind, bot, spec, clock, trajectory, ended, seed, start)
     finally:
         disconnect(client)
@@ -124,7 +125,7 @@ def _summary(mind: Brain, bot: Robot, spec: WorldSpec, clock: Clock, trajectory:
     """summary.json's keys: what ran where, how long, how far, what it touched."""
     from snarpy.sim.outputs import pose_dict
 
-    final = bot.pose
+    final, nearest = bot.pose, trajectory.min_clearance
     summary: dict[str, Any] = {
         "brain": type(mind).__name__,
         "robot": bot.name,
@@ -138,7 +139,8 @@ def _summary(mind: Brain, bot: Robot, spec: WorldSpec, clock: Clock, trajectory:
         "x_real_time": round(clock.time / clock.wall, 1) if clock.wall > 0 else None,
         "distance_m": round(trajectory.distance_m, 3),
         "collisions": bot.collisions,
-        "min_range_m": round(trajectory.min_range_m, 4) if trajectory.rows else None,
+        # how close it came to anything: its footprint's clearance (snarpy.sim.clearance)
+        "min_range_m": None if nearest is None else round(nearest, 4),
         "start_pose": pose_dict(start),
         "final_pose": pose_dict(final),
         **mind.report(),
@@ -201,8 +203,9 @@ def _loop(mind: Brain, bot: Robot, sim: World, clock: Clock, trajectory: Traject
 
 def _record(trajectory: Trajectory, clock: Clock, bot: Robot,
             watchers: Sequence[Watcher]) -> None:
-    trajectory.record(clock.time, bot.pose, bot.translate, bot.rotate,
-                      float(bot.range.readings.min()), bot.stall, bot.collisions)
+    # no range reading here: the row would make every tick cast every beam
+    trajectory.record(clock.time, bot.pose, bot.translate, bot.rotate, bot.stall,
+                      bot.collisions)
     for watcher in watchers:
         watcher.tick(clock.time, bot)
 

@@ -62,7 +62,8 @@ START_CLEARANCE = 0.3  # m between the start point and any obstacle (the Pioneer
 # 10 cm walls and nothing passes through. The iterations keep a straight drive straight:
 # the solver favours one wheel's motor when it has not converged, and over 20 s at half
 # speed the Pioneer yawed 6.4 degrees with 20 iterations, 2 with 30, under 1 with 40. A
-# step costs about 40 us, a sensing tick (48 rays) about 70-90 us.
+# step costs about 30-40 us; a sensing tick as Avoid reads it (6 sonars, 18 rays) about
+# 40-55 us, all 16 sonars (48 rays) 70-100 us.
 TIME_STEP = 1 / 20
 SOLVER_ITERATIONS = 40
 

@@ -2,9 +2,11 @@
 same, byte for byte, as the reference in tests/reference/ (made before the speed work:
 lazy sensing, PMLc answering all it has waiting, the Pillow picture).
 
-Each row is a tick as sensed (pose, move, nearest reading, stall, collisions), so a
-reading cast at another moment, a reply sent at another step or a different random draw
-shows as a changed row."""
+Each row is a tick as sensed (pose, move, clearance, stall, collisions), so a reading
+cast at another moment, a reply sent at another step or a different random draw shows as
+a changed pose. The references were made again once, by running these same commands,
+when ``min_range_m`` became the robot's clearance (the nearest sonar reading needed all
+48 rays every tick): every other column stayed byte for byte what it was."""
 
 from __future__ import annotations
 

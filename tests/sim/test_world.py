@@ -176,7 +176,7 @@ def test_the_trajectory_picture_paints_obstacles_in_their_colours(tmp_path):
 
     spec = load_world("colours")
     path = Trajectory()
-    path.record(0.0, spec.start, 0.0, 0.0, 1.0, False, 0)
+    path.record(0.0, spec.start, 0.0, 0.0, False, 0)
     plot_trajectory(tmp_path / "t.png", spec, path, "colours")
     pixels = (imread(tmp_path / "t.png")[:, :, :3] * 255).round().reshape(-1, 3)
     for name in ("red", "green", "blue", "yellow", "purple"):
