@@ -100,7 +100,7 @@ class RangeArray:
         self._both = np.array(origins + ends, dtype=float)  # body frame: (2 x rays, 3)
         self._skins, self._spans = skins, spans  # per ray: where it starts, how far it runs
         self._rng = np.random.default_rng(seed)
-        self._values = self.max_range.tolist()  # metres, per beam, as last cast
+        self._values = [math.nan] * len(self.beams)  # metres, per beam, this tick; NaN: unread
         self._cast = [False] * len(self.beams)  # cast this tick?
         self._normals: list[float] | None = None  # this tick's noise: one draw a beam
         self._limits = self.max_range.tolist()
@@ -118,6 +118,7 @@ class RangeArray:
         self._frame = (position, orientation)
         self._rays = None
         self._cast = [False] * len(self.beams)
+        self._values = [math.nan] * len(self.beams)  # a new list: a recorder keeps the old one
         if self.noise > 0:  # drawn whether read or not: the same stream every run
             self._normals = self._rng.standard_normal(len(self.beams)).tolist()
 
@@ -141,6 +142,12 @@ class RangeArray:
         """Every beam's reading this tick, in metres (the unread ones cast now)."""
         self.read(range(len(self.beams)))
         return np.array(self._values)
+
+    def read_so_far(self) -> list[float]:
+        """This tick's readings in metres as they are cast, NaN for a beam not read (yet):
+        the list itself, which fills in as the tick's reads come and is left as it was
+        when the next tick starts (what a recorder of what was sensed keeps)."""
+        return self._values
 
     def _cast_beams(self, beams: tuple[int, ...]) -> None:
         """One ``rayTestBatch`` for the rays of ``beams``, from this tick's frame; each
@@ -301,6 +308,12 @@ class RangeDevice:
         """Every sensor's reading this tick, in metres: casts the ones not read yet (a
         recorder of the whole ring pays for it; a brain reading three groups does not)."""
         return self.array.readings()
+
+    @property
+    def sensed(self) -> list[float]:
+        """What has been read this tick, in metres, NaN for each sensor not read: casts
+        nothing (``RangeArray.read_so_far``)."""
+        return self.array.read_so_far()
 
     def __getitem__(self, key: int | str | slice) -> Sensor | list[Sensor]:
         """A sensor by number (cast when its distance is read), or a group by name or a

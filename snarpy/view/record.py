@@ -7,8 +7,9 @@ the start (``start``), once per brain tick after sensing (``tick``) and once at 
 obstacles, and changes nothing.
 
 What is kept, and how small (a 10-robot-minute Pioneer run is about 6000 ticks):
-positions in millimetres, headings in tenths of a degree, range readings in centimetres,
-written as integers in columns (about 84 bytes a tick in JSON, 0.50 MB for ten minutes).
+positions in millimetres, headings in tenths of a degree, the range readings the brain
+made in centimetres (``Frames``), written as integers in columns (about 84 bytes a tick
+in JSON, 0.50 MB for ten minutes).
 Past ``MAX_FRAMES`` ticks (20 robot minutes at 10 Hz) every k-th tick is kept, the
 smallest k that fits, and always the last one: a long run's page stays under about 1.1 MB
 of frames, and its replay steps k ticks at a time.
@@ -48,7 +49,7 @@ def scene(world: Any, robot: Any) -> dict[str, Any]:
     ]
     beams = [
         [round(b.x, 4), round(b.y, 4), round(b.heading, 2), round(b.cone, 2), round(b.max_range, 3)]
-        for b in (sensor.geometry for sensor in robot.range)
+        for b in (robot.range[i].geometry for i in range(len(robot.range)))
     ]
     return {
         "world": {"name": spec.name, "bounds": [round(v, 3) for v in spec.bounds()],
@@ -59,14 +60,20 @@ def scene(world: Any, robot: Any) -> dict[str, Any]:
 
 
 class Frames:
-    """The ticks of a run. Kept as they come (a tick costs a few appends and one copy of
-    the readings) and written as integer columns: ``t`` (ms), ``x``, ``y`` (mm), ``h``
-    (0.1 deg), ``stall`` (0/1), ``collisions`` (count so far) and ``r`` (cm, one per
-    beam, row after row)."""
+    """The ticks of a run. Kept as they come (a tick costs a few appends) and written as
+    integer columns: ``t`` (ms), ``x``, ``y`` (mm), ``h`` (0.1 deg), ``stall`` (0/1),
+    ``collisions`` (count so far) and ``r`` (cm, one per beam, row after row; -1 for a
+    beam the brain did not read in that tick).
+
+    The readings are what the brain read, not the whole ring: recording all would make
+    every tick cast every beam. A tick's are known only once the next tick starts (a
+    higher brain's questions come during the tick), so ``since`` leaves the last row out
+    until ``end``."""
 
     def __init__(self) -> None:
         self.rows: list[tuple[float, float, float, float, int, int]] = []
-        self.readings: list[np.ndarray] = []
+        self.readings: list[Sequence[float]] = []
+        self.ended = False
 
     def __len__(self) -> int:
         return len(self.rows)
@@ -75,14 +82,15 @@ class Frames:
         """Keep the robot's state at robot time ``t`` (seconds)."""
         pose = robot.pose
         self.rows.append((t, pose.x, pose.y, pose.heading, robot.stall, robot.collisions))
-        self.readings.append(np.array(robot.range.readings, dtype=float))
+        self.readings.append(robot.range.sensed)  # filled in as the tick's reads come
 
     def last_time(self) -> float | None:
         return self.rows[-1][0] if self.rows else None
 
     def since(self, start: int) -> dict[str, list[int]]:
-        """The columns from row ``start`` on (what a live page has not seen yet)."""
-        return self._columns(range(start, len(self.rows)))
+        """The columns from row ``start`` on (what a live page has not seen yet), but
+        for the tick still going on, until ``ended``."""
+        return self._columns(range(start, len(self.rows) - (not self.ended)))
 
     def decimated(self, limit: int = MAX_FRAMES) -> dict[str, Any]:
         """The columns with at most ``limit`` rows: every k-th, and the last (see module)."""
@@ -99,8 +107,9 @@ class Frames:
         table = np.array([self.rows[i] for i in rows], dtype=float)
         scaled = np.rint(table * _SCALES).astype(np.int64)
         out = {name: scaled[:, k].tolist() for k, name in enumerate(COLUMNS)}
-        readings = np.stack([self.readings[i] for i in rows])
-        out["r"] = np.rint(readings * 100).astype(np.int64).ravel().tolist()
+        readings = np.array([self.readings[i] for i in rows], dtype=float)
+        centimetres = np.where(np.isnan(readings), -1.0, np.rint(readings * 100))
+        out["r"] = centimetres.astype(np.int64).ravel().tolist()
         return out
 
 
@@ -129,6 +138,7 @@ class Recorder:
             self.tick(t, robot)
         else:
             self._contacts(t, robot)
+        self.frames.ended = True  # every row's readings are in
 
     def _contacts(self, t: float, robot: Any) -> None:
         # robot.contact_points grows by one at each new collision; note when we saw it

@@ -21,7 +21,7 @@ from snarpy.view.timeline import Timeline
 
 def robot_at(x: float, readings=(1.0, 2.5)) -> SimpleNamespace:
     return SimpleNamespace(pose=SimpleNamespace(x=x, y=-x, heading=10.0), stall=False,
-                           collisions=0, range=SimpleNamespace(readings=list(readings)))
+                           collisions=0, range=SimpleNamespace(sensed=list(readings)))
 
 
 def test_frames_keep_millimetres_tenths_of_degrees_and_centimetres():
@@ -142,3 +142,32 @@ def test_view_without_aiohttp_says_how_to_install_it(tmp_path):
     assert done.stderr.strip().splitlines() == [
         "snarpy: error: --view needs aiohttp: pip install 'snarpy[view]'"]
     assert not (tmp_path / "summary.json").exists()
+
+
+def test_a_beam_the_brain_did_not_read_is_minus_one_and_a_tick_is_sent_once_complete():
+    frames = Frames()
+    frames.add(0.0, robot_at(0.0, readings=(1.0, float("nan"))))
+    frames.add(0.1, robot_at(0.1, readings=(float("nan"), 2.5)))
+    assert frames.since(0)["r"] == [100, -1]  # the tick going on is not sent yet
+    frames.ended = True
+    assert frames.since(1)["r"] == [-1, 250]
+
+
+def test_a_replay_records_what_the_brain_read_and_casts_nothing_more():
+    from snarpy.sim import run_brain
+    from snarpy.view.record import Recorder
+
+    class Counting(Recorder):
+        def end(self, t, robot):
+            super().end(t, robot)
+            self.rays = robot.range.array.rays_cast
+
+    recorder = Counting()
+    summary = run_brain("Avoid", world="walls", duration=5, seed=1, watchers=[recorder])
+    columns = recorder.frames.decimated()
+    ticks, n = len(columns["t"]), 16
+    read = {k for i in range(ticks) for k in range(n) if columns["r"][i * n + k] >= 0}
+    assert read == set(range(1, 7))  # front, left-front and right-front: 6 sonars
+    assert all(columns["r"][i * n + k] >= 0 for i in range(ticks - 1) for k in range(1, 7))
+    assert recorder.rays == (ticks - 1) * 6 * 3  # the last tick's row: sensed, never read
+    assert summary["ended"] == "duration"

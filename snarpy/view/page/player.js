@@ -102,6 +102,7 @@
     const n = beams.length;
     beams.forEach(([bx, by, heading, cone, maxRange], k) => {
       const r = frames.r[i * n + k] / 100;
+      if (r < 0) return;  // not read by the brain in this tick
       const [sx, sy] = onRobot(p, bx, by);
       const a = -(p.h + heading) * Math.PI / 180, half = Math.max(cone, 2) * Math.PI / 360;
       const hit = r < maxRange * 0.99;
@@ -223,9 +224,12 @@
     $("pose").textContent = `x ${p.x.toFixed(3)} m, y ${p.y.toFixed(3)} m, heading ${p.h.toFixed(1)}\u00b0`;
     $("collisions").textContent = `${frames.collisions[i]}${frames.stall[i] ? " (touching)" : ""}`;
     const n = beams.length;
-    let near = Infinity;
-    for (let k = 0; k < n; k += 1) near = Math.min(near, frames.r[i * n + k] / 100);
-    $("nearest").textContent = n ? `${near.toFixed(2)} m` : "-";
+    let near = Infinity;  // of the readings the brain made in this tick (-1: not read)
+    for (let k = 0; k < n; k += 1) {
+      const r = frames.r[i * n + k];
+      if (r >= 0) near = Math.min(near, r / 100);
+    }
+    $("nearest").textContent = near < Infinity ? `${near.toFixed(2)} m` : "-";
     const mind = mindAt(frames.t[i]);
     $("act").textContent = mind.doing || "-";
     $("beliefs").textContent = mind.beliefs.length ? mind.beliefs.join("\n") : "-";
