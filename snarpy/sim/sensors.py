@@ -105,8 +105,8 @@ class RangeArray:
         self._normals: list[float] | None = None  # this tick's noise: one draw a beam
         self._limits = self.max_range.tolist()
         self._frame: tuple[Sequence[float], Sequence[float]] | None = None
-        self._rays: list[list[float]] | None = None  # this tick's rays in the world frame
-        self._rows: dict[tuple[int, ...], tuple[list[int], list[int]]] = {}
+        self._rotation: np.ndarray | None = None  # this tick's, transposed, once it is needed
+        self._rows: dict[tuple[int, ...], tuple[list[int], np.ndarray]] = {}
         self.batches = self.rays_cast = 0
         from snarpy.sim.bullet import p
 
@@ -116,7 +116,7 @@ class RangeArray:
         """Start a tick with the body at ``position`` (x, y, z in m) and quaternion
         ``orientation`` (x, y, z, w): every reading from now on is of this frame."""
         self._frame = (position, orientation)
-        self._rays = None
+        self._rotation = None
         self._cast = [False] * len(self.beams)
         self._values = [math.nan] * len(self.beams)  # a new list: a recorder keeps the old one
         if self.noise > 0:  # drawn whether read or not: the same stream every run
@@ -152,22 +152,20 @@ class RangeArray:
     def _cast_beams(self, beams: tuple[int, ...]) -> None:
         """One ``rayTestBatch`` for the rays of ``beams``, from this tick's frame; each
         beam reads its nearest ray, noisy and clipped to its range if noise is on."""
-        rays = self._rays
-        if rays is None:  # every ray at once, once a tick: the same numbers every time
+        if self._rotation is None:
             if self._frame is None:
                 raise SnarpyError("range sensors read before the robot sensed a tick")
-            position, orientation = self._frame
-            rotation = np.array(self._matrix(orientation)).reshape(3, 3)
-            # plain lists: pybullet reads them faster than numpy rows
-            rays = self._rays = (self._both @ rotation.T + np.asarray(position)).tolist()
-        starts, stops = self._rows.get(beams) or self._plan(beams)
+            self._rotation = np.array(self._matrix(self._frame[1])).reshape(3, 3).T
+        starts, body = self._rows.get(beams) or self._plan(beams)
+        # only these rays into the world frame (row for row the same numbers as all of
+        # them at once), as plain lists: pybullet reads those faster than numpy rows
+        points = (body @ self._rotation + np.asarray(self._frame[0])).tolist()
+        m = len(starts)
         # one thread: for a few dozen rays Bullet's thread pool costs more than it saves
-        hits = self._ray_test(
-            [rays[i] for i in starts], [rays[i] for i in stops], numThreads=1,
-            collisionFilterMask=self.mask, physicsClientId=self.client,
-        )
+        hits = self._ray_test(points[:m], points[m:], numThreads=1,
+                              collisionFilterMask=self.mask, physicsClientId=self.client)
         self.batches += 1
-        self.rays_cast += len(hits)
+        self.rays_cast += m
         # a miss reports object -1 with hit fraction 1.0, so the fractions are all we need
         skins, spans = self._skins, self._spans
         far = [skins[r] + h[2] * spans[r] for r, h in zip(starts, hits, strict=True)]
@@ -180,12 +178,12 @@ class RangeArray:
             values[beam] = distance
             cast[beam] = True
 
-    def _plan(self, beams: tuple[int, ...]) -> tuple[list[int], list[int]]:
-        """The rows of ``beams``' rays' starts and ends in the rays matrix, kept for the
-        next tick (a brain reads the same groups again and again)."""
+    def _plan(self, beams: tuple[int, ...]) -> tuple[list[int], np.ndarray]:
+        """The rays of ``beams``: their numbers, and their starts then their ends in the
+        body frame, kept for the next tick (a brain reads the same groups again and again)."""
         k, n = self.rays_per_beam, len(self._skins)
         starts = [beam * k + r for beam in beams for r in range(k)]
-        plan = (starts, [i + n for i in starts])
+        plan = (starts, self._both[starts + [i + n for i in starts]])
         if len(self._rows) < 256:  # groups, and what is left of one partly read
             self._rows[beams] = plan
         return plan
