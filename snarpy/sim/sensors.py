@@ -82,6 +82,8 @@ class RangeArray:
         mask: int = 1,
         outline: tuple[float, float, float, float] | None = None,
     ) -> None:
+        from snarpy.sim.bullet import p
+
         self.client, self.beams, self.noise, self.mask = client, tuple(beams), noise, mask
         self.rays_per_beam = max(1, int(rays_per_beam))
         self.max_range = np.array([b.max_range for b in self.beams])
@@ -108,8 +110,6 @@ class RangeArray:
         self._rotation: np.ndarray | None = None  # this tick's, transposed, once it is needed
         self._rows: dict[tuple[int, ...], tuple[list[int], np.ndarray]] = {}
         self.batches = self.rays_cast = 0
-        from snarpy.sim.bullet import p
-
         self._ray_test, self._matrix = p.rayTestBatch, p.getMatrixFromQuaternion  # hot: bound once
 
     def aim(self, position: Sequence[float], orientation: Sequence[float]) -> None:

@@ -119,8 +119,9 @@ class Robot:
         """Called before every physics step (a walking robot runs its gait here)."""
 
     def sense(self) -> None:
-        """Refresh the range readings: one ray batch for every beam (once per brain tick);
-        the camera's frame is out of date, rendered again only if a brain reads it."""
+        """Start a sensing tick (once per brain tick): the range sensors note where the
+        robot is and cast a beam only when a brain first reads it (``RangeArray``); the
+        camera's frame is out of date, rendered again only if a brain reads it."""
         self.range.update(*self.sensor_frame())
         if self.camera is not None:
             self.camera.stale()
