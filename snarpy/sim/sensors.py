@@ -108,6 +108,7 @@ class RangeArray:
         self._limits = self.max_range.tolist()
         self._frame: tuple[Sequence[float], Sequence[float]] | None = None
         self._rotation: np.ndarray | None = None  # this tick's, transposed, once it is needed
+        self._position = np.zeros(3)
         self._rows: dict[tuple[int, ...], tuple[list[int], np.ndarray]] = {}
         self.batches = self.rays_cast = 0
         self._ray_test, self._matrix = p.rayTestBatch, p.getMatrixFromQuaternion  # hot: bound once
@@ -155,11 +156,13 @@ class RangeArray:
         if self._rotation is None:
             if self._frame is None:
                 raise SnarpyError("range sensors read before the robot sensed a tick")
-            self._rotation = np.array(self._matrix(self._frame[1])).reshape(3, 3).T
+            position, orientation = self._frame
+            self._rotation = np.array(self._matrix(orientation)).reshape(3, 3).T
+            self._position = np.asarray(position, dtype=float)
         starts, body = self._rows.get(beams) or self._plan(beams)
         # only these rays into the world frame (row for row the same numbers as all of
         # them at once), as plain lists: pybullet reads those faster than numpy rows
-        points = (body @ self._rotation + np.asarray(self._frame[0])).tolist()
+        points = (body @ self._rotation + self._position).tolist()
         m = len(starts)
         # one thread: for a few dozen rays Bullet's thread pool costs more than it saves
         hits = self._ray_test(points[:m], points[m:], numThreads=1,
