@@ -18,7 +18,7 @@ from typing import Any
 
 # The figures a sweep compares, as summary.json names them, and how a reader reads them.
 METRICS = (("distance_m", "distance (m)"), ("collisions", "collisions"),
-           ("min_range_m", "nearest range (m)"))
+           ("min_range_m", "nearest obstacle (m)"))
 
 # Student's t at 97.5 % for 1..30 degrees of freedom; past 30 a Cornish-Fisher expansion
 # around the normal quantile is good to three decimals.
