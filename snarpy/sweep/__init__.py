@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import os
 import threading
 import uuid
 from collections.abc import Callable, Iterable, Sequence
@@ -67,6 +68,16 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         else:
             rows[r.out] = task.row(r, summary)
     tracker = Progress(len(todo))
+    # The plot's library loads while the runs go, not after them, and on a local cluster
+    # only once a worker is idle (fewer runs left than workers): before, it would take
+    # a core from the runs. Elsewhere the cores are the workers' machines'.
+    local = client is None and scheduler is None
+    room = workers or os.cpu_count() or 1  # a local cluster's workers
+    loading = threading.Thread(target=report.plotting, daemon=True)
+
+    def load_plotting() -> None:
+        if loading.ident is None:  # not started yet
+            loading.start()
 
     def ordered() -> list[dict[str, Any]]:
         return [rows[r.out] for r in runs if r.out in rows]
@@ -75,6 +86,8 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         rows[row["out"]] = row
         tracker.add(row)
         report.write_table(ordered(), root / "results.csv")
+        if tracker.total - tracker.done < room:
+            load_plotting()
         if progress is not None:
             progress(tracker)
 
@@ -82,8 +95,8 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         if todo:
             if progress is not None:
                 progress(tracker)
-            # the plot's library loads while the runs go, not after them
-            threading.Thread(target=report.plotting, daemon=True).start()
+            if not local or len(todo) < room:
+                load_plotting()
             connected = (contextlib.nullcontext(client) if client is not None
                          else cluster.connect(workers, scheduler))
             with connected as c:
