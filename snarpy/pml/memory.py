@@ -228,8 +228,8 @@ class RememberingPMLb(PMLb):
         self.memory.saw(direction, distance)
         return distance
 
-    def sleep(self, seconds: float) -> None:
-        super().sleep(seconds)
+    def sleep(self, seconds: float, after: list[str] | None = None) -> None:
+        super().sleep(seconds, after)
         self.memory.advance(float(seconds))
 
 

@@ -52,22 +52,31 @@ class PMLb:
         self.slept = 0.0  # robot seconds this PMLb has slept: simulated time, in lockstep
 
     def _say(self, messages: list[str]) -> None:
-        for message in messages:
-            self.bridge.send(message)
+        self.bridge.send_all(messages)
 
-    def _answer(self, while_waiting: Callable[[], None] | None = None) -> str:
-        """The lower brain's reply; ``while_waiting()`` is called about five times a second
-        until it comes (it may raise, to give up)."""
-        while True:
-            try:
-                reply = self.bridge.receive(timeout=None if while_waiting is None else 0.2)
-                break
-            except robotipc.ReceiveTimeout:
-                while_waiting()
+    def _ask(self, messages: list[str],
+             while_waiting: Callable[[], None] | None = None) -> str:
+        """Say ``messages`` and return the lower brain's reply; ``while_waiting()`` is
+        called about five times a second until it comes (it may raise, to give up). The
+        messages and the wait go to the bridge together (``Bridge.exchange``): with mqI,
+        one hand-over to the helper instead of one round trip per message."""
+        wait = None if while_waiting is None else 0.2
+        try:
+            reply = self.bridge.exchange(messages, timeout=wait)
+        except robotipc.ReceiveTimeout:
+            reply = self._keep_waiting(while_waiting)
         refused = directives.refusal(reply)
         if refused is not None:
             raise PMLcError(f"the lower brain (PMLc) refused a directive: {refused}")
         return reply
+
+    def _keep_waiting(self, while_waiting: Callable[[], None]) -> str:
+        while True:
+            while_waiting()
+            try:
+                return self.bridge.receive(timeout=0.2)
+            except robotipc.ReceiveTimeout:
+                pass
 
     def _expect(self, directive: str, word: str, reply: str) -> None:
         if reply != word:
@@ -80,32 +89,29 @@ class PMLb:
     def ask_distance(self, direction: str) -> float:
         """The smallest range reading in a sensor group ("front", "left-front", ...),
         in the robot's units (ROBOTS by default: one unit is the robot's diameter)."""
-        self._say(directives.distanceq(direction))
-        return directives.read_distance(self._answer())
+        return directives.read_distance(self._ask(directives.distanceq(direction)))
 
     def ask_shade(self) -> str:
         """The name of the dominant colour in the centre of the camera's view (red,
         orange, yellow, green, blue, purple, white, grey, black), or "none"."""
-        self._say([directives.SHADEQ])
-        return directives.read_shade(self._answer())
+        return directives.read_shade(self._ask([directives.SHADEQ]))
 
     def ask_blob(self, colour: str) -> tuple[float, float] | None:
         """Where the largest object of ``colour`` is in view: (bearing in degrees from
         straight ahead, positive left; area, the fraction of the frame, 0..1), or None."""
-        self._say(directives.blobq(colour))
-        return directives.read_blob(self._answer())
+        return directives.read_blob(self._ask(directives.blobq(colour)))
 
-    def sleep(self, seconds: float) -> None:
-        """Let ``seconds`` of robot time pass (simulated in lockstep, wall clock in realtime)."""
+    def sleep(self, seconds: float, after: list[str] | None = None) -> None:
+        """Let ``seconds`` of robot time pass (simulated in lockstep, wall clock in realtime);
+        ``after``: the messages of a directive to say just before the SLEEP."""
         messages = directives.sleep(seconds)
-        self._say(messages)
-        self._expect(directives.SLEEP, directives.OK, self._answer())
+        self._expect(directives.SLEEP, directives.OK, self._ask([*(after or ()), *messages]))
         self.slept += float(messages[1])
 
     def basic_move_step(self, translate: float, rotate: float) -> None:
-        """The paper's basic-move-step: start moving, wait ``step_seconds`` (0.25 s)."""
-        self.tell_move(translate, rotate)
-        self.sleep(self.step_seconds)
+        """The paper's basic-move-step: start moving, wait ``step_seconds`` (0.25 s): the
+        same MOVE and SLEEP as ``tell_move`` then ``sleep``, handed to the bridge at once."""
+        self.sleep(self.step_seconds, after=directives.move(translate, rotate))
 
     def stop(self) -> None:
         """Stop the robot's wheels."""
@@ -116,13 +122,11 @@ class PMLb:
 
         ``while_waiting`` as for a reply: the launcher's start-up handshake gives up
         through it when the lower brain dies or takes too long."""
-        self._say([directives.POSEQ])
-        return directives.read_pose(self._answer(while_waiting))
+        return directives.read_pose(self._ask([directives.POSEQ], while_waiting))
 
     def end(self) -> None:
         """Tell the lower brain to finish its run (it writes its outputs and answers BYE)."""
-        self._say([directives.END])
-        self._expect(directives.END, directives.BYE, self._answer())
+        self._expect(directives.END, directives.BYE, self._ask([directives.END]))
 
 
 _current: PMLb | None = None

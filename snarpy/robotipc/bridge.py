@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from snarpy.errors import SnarpyError
@@ -135,6 +136,24 @@ class Bridge:
         message stays for ``receive``. Raises ``PeerGone`` as ``receive`` does.
         """
         raise NotImplementedError
+
+    def send_all(self, messages: Sequence[str]) -> None:
+        """``send`` each of ``messages``, in order; none is sent if one is not text or is
+        too long. (The mqi back end hands its helper them all at once.)"""
+        for message in messages:
+            encode_message(message)
+        for message in messages:
+            self.send(message)
+
+    def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
+        """``send_all(messages)``, then ``receive(timeout)``: a question and its answer.
+        (The mqi back end hands its helper the question and the wait in one go.)"""
+        self.send_all(messages)
+        return self.receive(timeout)
+
+    def receive_all(self, count: int) -> list[str]:
+        """The next ``count`` messages, each as ``receive()`` (waiting for ever) gives it."""
+        return [self.receive() for _ in range(count)]
 
     def shutdown(self) -> None:
         """Sever the bridge and remove both queues. Safe to call more than once."""

@@ -10,6 +10,8 @@ import os
 import select
 import subprocess
 import weakref
+from collections import deque
+from collections.abc import Sequence
 
 from snarpy.resources import mqi_path
 from snarpy.robotipc.bridge import (
@@ -35,6 +37,10 @@ MAX_WAIT_MS = 10**15  # the longest wait mqI takes (mqi/helper.h): for ever, in 
 def _ms(seconds: float | None) -> int:
     """A wait for mqI, in whole milliseconds; None (for ever) is its longest wait."""
     return MAX_WAIT_MS if seconds is None else min(round(seconds * 1000), MAX_WAIT_MS)
+
+
+def _receive_request(wait: float | None) -> bytes:
+    return b"RECEIVE\n" if wait is None else b"RECEIVE %d\n" % _ms(wait)
 
 
 def _stop_helper(proc: subprocess.Popen, names: tuple[str, ...]) -> None:
@@ -113,6 +119,7 @@ class MqiBridge(Bridge):
         self._out = self._proc.stdin.fileno()
         self._in = self._proc.stdout.fileno()
         self._buffer = bytearray()
+        self._held: deque[str] = deque()  # messages received ahead of receive()
         self._broken = False
         self._closed = False
         self._finalizer = weakref.finalize(self, _stop_helper, self._proc, queues)
@@ -126,7 +133,7 @@ class MqiBridge(Bridge):
             self.shutdown()
             raise RobotIPCError(f"the mqI helper did not start: {ready}")
 
-    # The protocol is strictly one request, one reply. Anything that interrupts an
+    # The protocol is one reply per request, in order. Anything that interrupts an
     # exchange (Ctrl-C, a dead helper) leaves a reply unread, so the bridge is then
     # marked broken and only shutdown() is allowed.
 
@@ -163,57 +170,117 @@ class MqiBridge(Bridge):
         del self._buffer[:n]
         return data
 
-    def _request(self, data: bytes) -> str:
+    def _reply(self) -> tuple[str, str]:
+        """One reply as (word, rest); for ``MSG n`` the rest is the message itself."""
+        word, _, rest = self._line().partition(" ")
+        if word == "MSG":
+            rest = self._exact(int(rest)).decode(*ENCODING)
+        return word, rest
+
+    def _requests(self, data: bytes, count: int) -> list[tuple[str, str]]:
+        """Write ``count`` requests in one go, then read their ``count`` replies.
+
+        The helper takes requests in order and answers each, so a directive's messages and
+        the wait for its answer cost one wake-up of the helper and of this process, where
+        one request at a time costs a round trip each (the paper's protocol, one message
+        per item, is unchanged: each is still its own SEND and its own queue message)."""
         if self._closed:
             raise RobotIPCError("robotipc: this bridge has been shut down")
         if self._broken:
             raise RobotIPCError("robotipc: this bridge broke earlier; shut it down")
-        self._broken = True  # until the whole reply has been read
+        self._broken = True  # until every reply has been read
         view = memoryview(data)
         try:
             while view:
                 view = view[os.write(self._out, view) :]
         except BrokenPipeError:
             raise self._fail("robotipc") from None
-        line = self._line()
-        if line.startswith("GONE"):
-            self._broken = False
-            raise PeerGone(f"robotipc: the other brain is gone ({line[5:] or 'unknown'})")
-        if line.startswith("ERR"):
-            self._broken = False
-            raise RobotIPCError(f"robotipc: mqI refused the request: {line[4:]}")
-        if not line.startswith("MSG "):
-            self._broken = False
-        return line
+        replies = [self._reply() for _ in range(count)]
+        self._broken = False
+        return replies
+
+    @staticmethod
+    def _check(word: str, rest: str) -> None:
+        if word == "GONE":
+            raise PeerGone(f"robotipc: the other brain is gone ({rest or 'unknown'})")
+        if word == "ERR":
+            raise RobotIPCError(f"robotipc: mqI refused the request: {rest}")
+
+    @classmethod
+    def _sent(cls, word: str, rest: str) -> None:
+        cls._check(word, rest)
+        if word != "OK":
+            raise RobotIPCError(f"robotipc: unexpected reply to SEND: {word!r}")
+
+    @classmethod
+    def _received(cls, word: str, rest: str, timeout: float | None) -> str:
+        cls._check(word, rest)
+        if word == "TIMEOUT":
+            raise ReceiveTimeout(f"robotipc: no message within {timeout} s")
+        if word != "MSG":
+            raise RobotIPCError(f"robotipc: unexpected reply to RECEIVE: {word!r}")
+        return rest
+
+    @staticmethod
+    def _sends(messages: Sequence[str]) -> bytes:
+        """The SEND requests of ``messages``; every one is checked before any is sent."""
+        return b"".join(b"SEND %d\n" % len(data) + data
+                        for data in [encode_message(m) for m in messages])
 
     def send(self, message: str) -> None:
-        data = encode_message(message)
-        reply = self._request(b"SEND %d\n" % len(data) + data)
-        if reply != "OK":
-            raise RobotIPCError(f"robotipc: unexpected reply to SEND: {reply!r}")
+        self.send_all([message])
+
+    def send_all(self, messages: Sequence[str]) -> None:
+        for word, rest in self._requests(self._sends(messages), len(messages)):
+            self._sent(word, rest)
 
     def receive(self, timeout: float | None = None) -> str:
         wait = check_timeout(timeout)
-        reply = self._request(b"RECEIVE\n" if wait is None else b"RECEIVE %d\n" % _ms(wait))
-        if reply == "TIMEOUT":
-            raise ReceiveTimeout(f"robotipc: no message within {timeout} s")
-        if not reply.startswith("MSG "):
-            raise RobotIPCError(f"robotipc: unexpected reply to RECEIVE: {reply!r}")
-        data = self._exact(int(reply[4:]))
-        self._broken = False
-        return data.decode(*ENCODING)
+        if self._held:
+            return self._held.popleft()
+        [(word, rest)] = self._requests(_receive_request(wait), 1)
+        return self._received(word, rest, timeout)
+
+    def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
+        wait = check_timeout(timeout)
+        if self._held:  # the answer to come is not the next message: keep the order
+            return super().exchange(messages, timeout)
+        *sent, (word, rest) = self._requests(self._sends(messages) + _receive_request(wait),
+                                             len(messages) + 1)
+        try:
+            for reply in sent:
+                self._sent(*reply)
+        except PeerGone:
+            if word == "MSG":  # it had sent this before it went: deliver it still
+                self._held.append(rest)
+            raise
+        return self._received(word, rest, timeout)
+
+    def receive_all(self, count: int) -> list[str]:
+        taken = [self._held.popleft() for _ in range(min(count, len(self._held)))]
+        replies = self._requests(b"RECEIVE\n" * (count - len(taken)), count - len(taken))
+        for word, rest in replies:
+            if word != "MSG":
+                self._held.extend(taken)  # what came before the peer went stays for receive
+                self._received(word, rest, None)
+            taken.append(rest)
+        return taken
 
     def query(self, timeout: float | None = None) -> bool:
         wait = 0.0 if timeout is None else check_timeout(timeout)
-        reply = self._request(b"QUERY\n" if wait == 0 else b"QUERY %d\n" % _ms(wait))
-        if reply not in ("YES", "NO"):
-            raise RobotIPCError(f"robotipc: unexpected reply to QUERY: {reply!r}")
-        return reply == "YES"
+        if self._held:
+            return True
+        [(word, rest)] = self._requests(b"QUERY\n" if wait == 0 else b"QUERY %d\n" % _ms(wait), 1)
+        self._check(word, rest)
+        if word not in ("YES", "NO"):
+            raise RobotIPCError(f"robotipc: unexpected reply to QUERY: {word!r}")
+        return word == "YES"
 
     def shutdown(self) -> None:
         if self._closed:
             return
         self._closed = True
+        self._held.clear()
         if not self._broken and self._proc.poll() is None:
             try:
                 os.write(self._out, b"SHUTDOWN\n")

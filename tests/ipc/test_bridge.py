@@ -63,6 +63,26 @@ def test_awkward_messages_round_trip_exactly_across_back_ends(prefix, peers, our
 
 
 @pytest.mark.parametrize(("ours", "theirs"), PAIRS)
+def test_a_directive_and_its_answer_go_at_once_as_the_same_messages(prefix, peers, ours, theirs):
+    # send_all, exchange and receive_all are send and receive, several at a time: the
+    # other side sees (and answers) each message as its own, in order
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
+        bridge.send_all(["MOVE", "0.5", "two\nlines", ""])
+        assert bridge.receive_all(3) == ["MOVE", "0.5", "two\nlines"]
+        assert bridge.exchange(["DISTANCEQ", "front"], timeout=10) == ""  # the last echo
+        assert bridge.receive_all(1) == ["DISTANCEQ"] and bridge.query(timeout=10)
+        assert bridge.exchange([], timeout=10) == "front"
+        assert bridge.receive_all(0) == [] and bridge.query() is False
+        with pytest.raises(robotipc.RobotIPCError, match="send wants a str"):
+            bridge.send_all(["MOVE", 0.5])  # checked before anything is sent
+        assert bridge.exchange(["SLEEP"], timeout=10) == "SLEEP"
+        bridge.send("END")
+        assert bridge.receive(timeout=10) == "BYE"
+    assert peer.finish() == 0
+
+
+@pytest.mark.parametrize(("ours", "theirs"), PAIRS)
 def test_query_is_false_until_the_other_side_sends(prefix, peers, ours, theirs):
     peers("ask", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:

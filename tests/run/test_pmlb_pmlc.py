@@ -93,7 +93,7 @@ def test_pmlb_acts_without_a_robot_say_so():
         pmlb.basic_move_step(0.5, 0.0)
 
 
-class ScriptedBridge:
+class ScriptedBridge(robotipc.Bridge):
     """A bridge whose replies are given in advance (what a garbled lower brain says)."""
 
     def __init__(self, *replies: str) -> None:
