@@ -83,7 +83,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Callable, Mapping
 from typing import Any
 
@@ -96,6 +96,9 @@ SHADEQ, BLOBQ = "SHADEQ", "BLOBQ"
 OK, BYE, ERROR, NONE = "OK", "BYE", "ERROR", "none"
 #: How many argument messages follow each directive word.
 ARGUMENTS = {DISTANCEQ: 1, MOVE: 2, STOP: 0, SLEEP: 1, POSEQ: 0, END: 0, SHADEQ: 0, BLOBQ: 1}
+#: How many messages PMLc takes off the bridge at once, at most: a directive and what came
+#: after it (PMLb's basic-move-step sends MOVE's three and SLEEP's two together).
+READ_AHEAD = 8
 
 
 class DirectiveError(SnarpyError):
@@ -247,7 +250,8 @@ class Endpoint:
         self.finish = finish
         self.agent = options.get("agent")
         self.directives: Counter[str] = Counter()
-        self.waiting = False  # wait() saw a directive that has not been received yet
+        self.ahead: deque[str] = deque()  # messages taken off the bridge ahead of receive
+        self.unsent: list[str] = []  # answers to go with the next request to the bridge
         self.idle_timeout = _option(options, "idle_timeout", float, None, "seconds")
         self.last_heard = time.monotonic()
         self.bridge = options.get("bridge")
@@ -258,6 +262,7 @@ class Endpoint:
         self.opened = time.monotonic()
         self.first_by = self.opened + _option(options, "wait", float, math.inf, "seconds")
         self.gone_why: str | None = None
+        self.gone = False  # the peer has gone: the run ends
         if self.owns_bridge and self.endpoint is not None:
             self._listen(options)
         elif self.owns_bridge:
@@ -283,18 +288,28 @@ class Endpoint:
               f"{' --key FILE' if key else ''}", file=sys.stderr, flush=True)
 
     def query(self) -> bool:
-        """Whether a directive is waiting (False once the peer has gone: the run ends).
-        After ``wait`` saw one, that is known without asking the bridge again."""
-        if self.waiting:
+        """Whether a directive is waiting (False once the peer has gone: the run ends)."""
+        return self._take(0)
+
+    def _take(self, timeout: float) -> bool:
+        """Take what has come, waiting up to ``timeout`` s for a first message; whether
+        a directive is in hand. A directive's messages come together, so its word and
+        what came with it are taken in one request to the bridge (``receive_waiting``)
+        and kept for ``receive``, where asking, then taking each one, costs a round trip
+        to the mqI helper each."""
+        if self.ahead:
+            self._flush()
             return True
+        sending, self.unsent = self.unsent, []
         try:
-            waiting = self.bridge.query()
+            self.ahead.extend(self.bridge.receive_waiting(timeout, READ_AHEAD, sending))
+        except robotipc.ReceiveTimeout:
+            self._check_first()
+            return False
         except robotipc.PeerGone as error:
             self._gone(error)
             return False
-        if not waiting:
-            self._check_first()
-        return waiting
+        return True
 
     def _gone(self, error: robotipc.PeerGone) -> None:
         """The peer has gone: the run ends; a listener's peer that never came is an error."""
@@ -302,6 +317,7 @@ class Endpoint:
             raise SnarpyError(f"no higher brain could start at {self.endpoint}: {error}")
         if self.endpoint is not None:  # a remote peer's end is all its side can tell
             self.gone_why = str(error)
+        self.gone = True
         self.finish("peer gone")
 
     def _check_first(self) -> None:
@@ -313,9 +329,16 @@ class Endpoint:
     def receive(self) -> tuple:
         """The next directive, whole, its values decoded: ``(MOVE, 0.5, 0.0)``. A bad one
         is answered ERROR here and gives ``()``, and so does the peer's going."""
+        self.last_heard = time.monotonic()
+        ahead = self.ahead
+        if not ahead and not self._take(None):
+            return ()  # the peer has gone
         try:
-            word = self._next()
-            args = [self._next() for _ in range(ARGUMENTS.get(word, 0))]
+            word = ahead.popleft()
+            count = ARGUMENTS.get(word, 0)
+            args = [ahead.popleft() for _ in range(min(count, len(ahead)))]
+            if len(args) < count:  # the rest had not come yet when the word was taken
+                args += self.bridge.receive_all(count - len(args))
         except robotipc.PeerGone as error:
             self._gone(error)
             return ()
@@ -326,50 +349,50 @@ class Endpoint:
             self.error(str(error))
             return ()
 
-    def _next(self) -> str:
-        self.last_heard = time.monotonic()
-        self.waiting = False
-        return self.bridge.receive()
-
     def send(self, reply: object) -> None:
         """Send one reply message: ``OK``, ``BYE``, a number, a pose. A peer that has gone
         meanwhile ends the run ("peer gone"), as everywhere else."""
-        try:
-            self.bridge.send(str(reply))
-        except robotipc.PeerGone as error:
-            self._gone(error)
+        self.unsent.append(str(reply))
+        self._flush()
+
+    def _flush(self) -> None:
+        if self.unsent:
+            sending, self.unsent = self.unsent, []
+            try:
+                self.bridge.send_all(sending)
+            except robotipc.PeerGone as error:
+                self._gone(error)
 
     def answer(self, question: Callable[[], object]) -> None:
-        """Send ``question()``'s answer, or ``ERROR <why>`` when the robot cannot answer
-        it (a ``SnarpyError``: an unknown sensor group or colour)."""
+        """Answer a question: ``question()``'s answer, or ``ERROR <why>`` when the robot
+        cannot answer it (a ``SnarpyError``: an unknown sensor group or colour). The
+        answer goes to the bridge with the next request, the wait for the next directive
+        that PMLc makes at once (or any other): one hand-over to the mqI helper for both."""
         try:
             reply = question()
         except SnarpyError as error:
             return self.error(str(error))
-        self.send(reply)
+        self.unsent.append(str(reply))
 
     def error(self, what: str) -> None:
         """Refuse the directive just received: ``ERROR <what>``."""
         self.send(f"{ERROR} {what}")
 
     def wait(self, timeout: float, frozen: bool = True) -> None:
-        """Block up to ``timeout`` seconds until a directive is waiting (it stays on the
-        bridge for ``receive``); end the run if the peer has gone or, while the world is
-        ``frozen``, has been silent longer than ``idle_timeout``."""
-        try:
-            if self.bridge.query(timeout):
-                self.waiting = True  # a round trip to the helper that query need not repeat
-                return
-        except robotipc.PeerGone as error:
-            self._gone(error)
+        """Block up to ``timeout`` seconds until a directive is waiting (taken and kept
+        for ``receive``); end the run if the peer has gone or, while the world
+        is ``frozen``, has been silent longer than ``idle_timeout``."""
+        if self._take(timeout) or self.gone:
             return
-        self._check_first()
         silent = time.monotonic() - self.last_heard
         if frozen and self.idle_timeout is not None and silent > self.idle_timeout:
             self.finish("idle timeout")
 
     def close(self) -> None:
-        """Shut the bridge down (one this endpoint opened)."""
+        """Send any answer still unsent, and shut the bridge down (one this endpoint
+        opened)."""
+        if self.bridge is not None and not self.gone:
+            self._flush()
         if self.owns_bridge and self.bridge is not None:
             self.bridge.shutdown()
 

@@ -155,6 +155,22 @@ class Bridge:
         """The next ``count`` messages, each as ``receive()`` (waiting for ever) gives it."""
         return [self.receive() for _ in range(count)]
 
+    def receive_waiting(self, timeout: float | None = None, most: int = 1,
+                        sending: Sequence[str] = ()) -> list[str]:
+        """``send_all(sending)``; then the next message, waiting up to ``timeout`` as
+        ``receive`` does (and raising as it does), and after it up to ``most - 1`` more
+        that are already waiting: none of those is waited for. How a lower brain sends
+        its answer and takes the next directive's word and the arguments that came with
+        it, in one hand-over to the mqI helper."""
+        self.send_all(sending)
+        taken = [self.receive(timeout)]
+        for _ in range(most - 1):
+            try:
+                taken.append(self.receive(0))
+            except (ReceiveTimeout, PeerGone):  # the next receive says so, if it still holds
+                break
+        return taken
+
     def shutdown(self) -> None:
         """Sever the bridge and remove both queues. Safe to call more than once."""
         raise NotImplementedError

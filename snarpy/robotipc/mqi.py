@@ -242,19 +242,7 @@ class MqiBridge(Bridge):
         return self._received(word, rest, timeout)
 
     def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
-        wait = check_timeout(timeout)
-        if self._held:  # the answer to come is not the next message: keep the order
-            return super().exchange(messages, timeout)
-        *sent, (word, rest) = self._requests(self._sends(messages) + _receive_request(wait),
-                                             len(messages) + 1)
-        try:
-            for reply in sent:
-                self._sent(*reply)
-        except PeerGone:
-            if word == "MSG":  # it had sent this before it went: deliver it still
-                self._held.append(rest)
-            raise
-        return self._received(word, rest, timeout)
+        return self.receive_waiting(timeout, 1, messages)[0]
 
     def receive_all(self, count: int) -> list[str]:
         taken = [self._held.popleft() for _ in range(min(count, len(self._held)))]
@@ -264,6 +252,27 @@ class MqiBridge(Bridge):
                 self._held.extend(taken)  # what came before the peer went stays for receive
                 self._received(word, rest, None)
             taken.append(rest)
+        return taken
+
+    def receive_waiting(self, timeout: float | None = None, most: int = 1,
+                        sending: Sequence[str] = ()) -> list[str]:
+        wait = check_timeout(timeout)
+        if self._held:  # what is to come is not the next message: keep the order
+            self.send_all(sending)
+            return [self._held.popleft() for _ in range(min(most, len(self._held)))]
+        replies = self._requests(
+            self._sends(sending) + _receive_request(wait) + b"RECEIVE 0\n" * (most - 1),
+            len(sending) + most)
+        sent, received = replies[: len(sending)], replies[len(sending) :]
+        taken = [rest for word, rest in received if word == "MSG"]  # in order, gaps or not
+        try:
+            for reply in sent:
+                self._sent(*reply)
+        except PeerGone:
+            self._held.extend(taken)  # it had sent these before it went: deliver them still
+            raise
+        if not taken:
+            self._received(*received[0], timeout)  # it raises why: TIMEOUT, GONE, ERR
         return taken
 
     def query(self, timeout: float | None = None) -> bool:

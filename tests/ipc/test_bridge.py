@@ -83,6 +83,25 @@ def test_a_directive_and_its_answer_go_at_once_as_the_same_messages(prefix, peer
 
 
 @pytest.mark.parametrize(("ours", "theirs"), PAIRS)
+def test_receive_waiting_takes_what_has_come_in_order_and_waits_only_for_the_first(
+    prefix, peers, ours, theirs
+):
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
+        with pytest.raises(robotipc.ReceiveTimeout):
+            bridge.receive_waiting(0.1, most=3)
+        sent = ["MOVE", "0.5", "0.0", "SLEEP", "0.25"]
+        taken = bridge.receive_waiting(10, most=2, sending=sent)
+        assert 1 <= len(taken) <= 2  # the first, and what had come after it
+        while len(taken) < len(sent):
+            taken += bridge.receive_waiting(10, most=8)
+        assert taken == sent
+        bridge.send("END")
+        assert bridge.receive_waiting(10, most=8) == ["BYE"]
+    assert peer.finish() == 0
+
+
+@pytest.mark.parametrize(("ours", "theirs"), PAIRS)
 def test_query_is_false_until_the_other_side_sends(prefix, peers, ours, theirs):
     peers("ask", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:

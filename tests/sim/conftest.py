@@ -47,7 +47,7 @@ def sim(tmp_path: Path):
         disconnect(client)
 
 
-class ScriptedHigherBrain:
+class ScriptedHigherBrain(robotipc.Bridge):
     """Plays a list of messages to PMLc the way PMLb does: after a SLEEP it sends nothing
     more until the OK (or an ERROR) has come back. Replies collect in ``replies``. When
     the script is done, the higher brain is gone (``PeerGone``)."""
@@ -67,7 +67,7 @@ class ScriptedHigherBrain:
                 self.released.append(self.script.popleft())
                 self.awaiting_ok = True
 
-    # the Bridge interface PMLc uses
+    # the Bridge operations PMLc uses (the others are the Bridge's own, over these)
     def send(self, message: str) -> None:
         self.replies.append(message)
         if self.awaiting_ok and (message == "OK" or message.startswith("ERROR")):

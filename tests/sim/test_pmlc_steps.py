@@ -9,11 +9,12 @@ from __future__ import annotations
 import time
 from collections import deque
 
+from snarpy import robotipc
 from snarpy.sim import Brain, load_brain, run_brain
 from snarpy.sim.clock import Clock
 
 
-class Pipelining:
+class Pipelining(robotipc.Bridge):
     """A higher brain that has sent everything at once (it never waits for a reply)."""
 
     def __init__(self, messages: list[str]) -> None:
@@ -23,6 +24,8 @@ class Pipelining:
         return bool(self.waiting)
 
     def receive(self, timeout: float | None = None) -> str:
+        if not self.waiting:
+            raise robotipc.ReceiveTimeout("nothing more was sent")
         return self.waiting.popleft()
 
     def send(self, message: str) -> None:
@@ -46,8 +49,9 @@ def test_one_step_answers_all_that_waits_up_to_a_sleep(sim):
                 for group in ("front", "left-front", "right-front")]
     assert [float(r) for r in higher.replies] == expected
     assert s.robot.translate == 0.5 and clock.sleeping
-    # ... and what came after the SLEEP waits for the world to move
-    assert list(higher.waiting) == ["POSEQ"]
+    # ... and what came after the SLEEP (it may be taken off the bridge already) waits
+    # for the world to move: not answered, not counted
+    assert len(higher.replies) == 3
     assert pmlc.report()["directives"] == {"DISTANCEQ": 3, "MOVE": 1, "SLEEP": 1}
 
 
