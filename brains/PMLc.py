@@ -4,7 +4,9 @@ a directive from the higher brain (PMLb) and act on the robot.
 The paper's ``if query(): processDirective()`` is taken as "while": every directive already
 waiting is answered before the world moves on (one a step made each avoid step cost five
 ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanwhile and
-the runner steps again at once, so there a step answers one and the runner the rest.
+the runner steps again at once, so there a step answers one and the runner the rest; and
+since the runner waits for each directive there (``wait``), a step at a tick with nothing
+taken leaves the bridge alone (while PMLb sleeps, nothing comes: it waits for the OK).
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -23,6 +25,8 @@ class PMLc(Brain):
         self.robotipc = d.Endpoint(self.options, finish=self.finish)
 
     def step(self):
+        if self.clock.gated and not self.robotipc.ahead:
+            return  # lockstep: the runner waits for the next directive, then steps again
         while not self.finished and self.robotipc.query():
             was_sleeping = self.clock.sleeping
             self.processDirective()
