@@ -97,8 +97,9 @@ OK, BYE, ERROR, NONE = "OK", "BYE", "ERROR", "none"
 #: How many argument messages follow each directive word.
 ARGUMENTS = {DISTANCEQ: 1, MOVE: 2, STOP: 0, SLEEP: 1, POSEQ: 0, END: 0, SHADEQ: 0, BLOBQ: 1}
 #: How many messages PMLc takes off the bridge at once, at most: a directive and what came
-#: after it (PMLb's basic-move-step sends MOVE's three and SLEEP's two together).
-READ_AHEAD = 8
+#: with it, up to PMLb's basic-move-step (MOVE's three messages and SLEEP's two). More
+#: would rarely find anything, and each one that finds nothing is a reply to read.
+READ_AHEAD = 5
 
 
 class DirectiveError(SnarpyError):
