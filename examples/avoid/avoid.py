@@ -2,19 +2,19 @@
 
 ``decidedirection`` asks PMLb for the distances to the obstacles in front of the robot
 (in robot units) and, based on the answers, adds one of four motion decisions to the KL;
+the paper's Lisp asks the three in a ``let`` before deciding, here asked together
+(``ask_distances``: the same three DISTANCEQs, one hand-over to the bridge);
 each motion act is a single PMLb ``basic_move_step`` (translate, rotate), with the
 paper's numbers.
 """
 
 from snarpy.pml import primaction
-from snarpy.pml.pmlb import ask_distance, basic_move_step
+from snarpy.pml.pmlb import ask_distances, basic_move_step
 
 
 @primaction
 def decidedirection(kl):
-    f = ask_distance("front")
-    fl = ask_distance("left-front")
-    fr = ask_distance("right-front")
+    f, fl, fr = ask_distances("front", "left-front", "right-front")
     if f < 0.5:
         kl.add("shouldgo(hardturn)")
     elif fl < 0.8:

@@ -97,9 +97,10 @@ OK, BYE, ERROR, NONE = "OK", "BYE", "ERROR", "none"
 #: How many argument messages follow each directive word.
 ARGUMENTS = {DISTANCEQ: 1, MOVE: 2, STOP: 0, SLEEP: 1, POSEQ: 0, END: 0, SHADEQ: 0, BLOBQ: 1}
 #: How many messages PMLc takes off the bridge at once, at most: a directive and what came
-#: with it, up to PMLb's basic-move-step (MOVE's three messages and SLEEP's two). More
-#: would rarely find anything, and each one that finds nothing is a reply to read.
-READ_AHEAD = 5
+#: with it, up to what PMLb sends together (three DISTANCEQs of two messages each, or
+#: basic-move-step's MOVE and SLEEP: five). More would rarely find anything, and each one
+#: that finds nothing is one more reply line to read.
+READ_AHEAD = 6
 
 
 class DirectiveError(SnarpyError):
@@ -298,8 +299,7 @@ class Endpoint:
         what came with it are taken in one request to the bridge (``receive_waiting``)
         and kept for ``receive``, where asking, then taking each one, costs a round trip
         to the mqI helper each."""
-        if self.ahead:
-            self._flush()
+        if self.ahead:  # answers wait for the next request: several go at once
             return True
         sending, self.unsent = self.unsent, []
         try:
@@ -344,6 +344,8 @@ class Endpoint:
             self._gone(error)
             return ()
         self.directives[word] += 1
+        if word == SLEEP:
+            self._flush()  # what was answered goes before time passes
         try:
             return _decode(word, args)
         except DirectiveError as error:

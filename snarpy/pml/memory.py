@@ -228,6 +228,12 @@ class RememberingPMLb(PMLb):
         self.memory.saw(direction, distance)
         return distance
 
+    def ask_distances(self, *directions: str) -> list[float]:
+        distances = super().ask_distances(*directions)
+        for direction, distance in zip(directions, distances, strict=True):
+            self.memory.saw(direction, distance)
+        return distances
+
     def sleep(self, seconds: float, after: list[str] | None = None) -> None:
         super().sleep(seconds, after)
         self.memory.advance(float(seconds))

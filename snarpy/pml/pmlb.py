@@ -28,6 +28,7 @@ __all__ = [
     "PMLcError",
     "ask_blob",
     "ask_distance",
+    "ask_distances",
     "ask_shade",
     "basic_move_step",
     "connect",
@@ -65,6 +66,11 @@ class PMLb:
             reply = self.bridge.exchange(messages, timeout=wait)
         except robotipc.ReceiveTimeout:
             reply = self._keep_waiting(while_waiting)
+        return self._checked(reply)
+
+    @staticmethod
+    def _checked(reply: str) -> str:
+        """``reply``, unless the lower brain refused the directive (``PMLcError``)."""
         refused = directives.refusal(reply)
         if refused is not None:
             raise PMLcError(f"the lower brain (PMLc) refused a directive: {refused}")
@@ -90,6 +96,14 @@ class PMLb:
         """The smallest range reading in a sensor group ("front", "left-front", ...),
         in the robot's units (ROBOTS by default: one unit is the robot's diameter)."""
         return directives.read_distance(self._ask(directives.distanceq(direction)))
+
+    def ask_distances(self, *directions: str) -> list[float]:
+        """``ask_distance`` of each of ``directions``, asked together: the same DISTANCEQs
+        and answers, in order, but one hand-over to the bridge for them all (so in
+        lockstep the same readings; in realtime, readings of one tick)."""
+        questions = [m for direction in directions for m in directives.distanceq(direction)]
+        replies = self.bridge.receive_all(len(directions), sending=questions)
+        return [directives.read_distance(self._checked(reply)) for reply in replies]
 
     def ask_shade(self) -> str:
         """The name of the dominant colour in the centre of the camera's view (red,
@@ -162,6 +176,15 @@ def tell_move(translate: float, rotate: float) -> None:
 def ask_distance(direction: str) -> float:
     """``PMLb.ask_distance`` on the connected robot."""
     return current().ask_distance(direction)
+
+
+def ask_distances(*directions: str) -> list[float]:
+    """``PMLb.ask_distances`` on the connected robot (a stand-in PMLb with only
+    ``ask_distance`` is asked one direction at a time)."""
+    link = current()
+    if not hasattr(link, "ask_distances"):
+        return [link.ask_distance(direction) for direction in directions]
+    return link.ask_distances(*directions)
 
 
 def basic_move_step(translate: float, rotate: float) -> None:

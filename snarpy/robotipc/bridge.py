@@ -151,8 +151,10 @@ class Bridge:
         self.send_all(messages)
         return self.receive(timeout)
 
-    def receive_all(self, count: int) -> list[str]:
-        """The next ``count`` messages, each as ``receive()`` (waiting for ever) gives it."""
+    def receive_all(self, count: int, sending: Sequence[str] = ()) -> list[str]:
+        """``send_all(sending)``, then the next ``count`` messages, each as ``receive()``
+        (waiting for ever) gives it: several questions and their answers."""
+        self.send_all(sending)
         return [self.receive() for _ in range(count)]
 
     def receive_waiting(self, timeout: float | None = None, most: int = 1,

@@ -244,14 +244,25 @@ class MqiBridge(Bridge):
     def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
         return self.receive_waiting(timeout, 1, messages)[0]
 
-    def receive_all(self, count: int) -> list[str]:
-        taken = [self._held.popleft() for _ in range(min(count, len(self._held)))]
-        replies = self._requests(b"RECEIVE\n" * (count - len(taken)), count - len(taken))
-        for word, rest in replies:
+    def receive_all(self, count: int, sending: Sequence[str] = ()) -> list[str]:
+        if self._held:  # what is held comes first: keep the order
+            return super().receive_all(count, sending)
+        replies = self._requests(self._sends(sending) + b"RECEIVE\n" * count,
+                                 len(sending) + count)
+        sent, received = replies[: len(sending)], replies[len(sending) :]
+        taken = []
+        for word, rest in received:
             if word != "MSG":
-                self._held.extend(taken)  # what came before the peer went stays for receive
-                self._received(word, rest, None)
+                break
             taken.append(rest)
+        try:
+            for reply in sent:
+                self._sent(*reply)
+            if len(taken) < count:
+                self._received(*received[len(taken)], None)  # it raises why: GONE, ERR
+        except RobotIPCError:
+            self._held.extend(taken)  # what came before the peer went stays for receive
+            raise
         return taken
 
     def receive_waiting(self, timeout: float | None = None, most: int = 1,

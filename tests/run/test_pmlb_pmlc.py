@@ -63,6 +63,21 @@ def test_a_refused_directive_is_a_clear_error_and_the_brain_carries_on(lower):
     assert len(link.pose()) == 3
 
 
+def test_distances_asked_together_are_the_ones_asked_one_by_one(lower):
+    # while PMLb does not sleep the world is frozen: the same readings either way
+    link, brain, out = lower
+    groups = ("front", "left-front", "right-front")
+    one_by_one = [link.ask_distance(group) for group in groups]
+    assert link.ask_distances(*groups) == one_by_one
+    with pytest.raises(pmlb.PMLcError, match="unknown sensor group 'sideways'"):
+        link.ask_distances("front", "sideways", "back")
+    assert link.ask_distances("front") == one_by_one[:1]  # every answer was read
+    link.end()
+    assert brain.proc.wait(timeout=30) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["directives"]["DISTANCEQ"] == 3 + 3 + 3 + 1  # each its own directive
+
+
 def test_pmlb_asks_the_camera_for_shades_and_blobs(lower):
     link, _, _ = lower
     palette = {"red", "orange", "yellow", "green", "blue", "purple", "white", "grey", "black"}
