@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from snarpy.kl.terms import Atom, Term, number_name, text
 
@@ -32,14 +33,15 @@ class ActRecord:
         return f"{self.order}: {self.name}({', '.join(map(str, self.args))})"
 
 
-@dataclass(frozen=True)
-class ActEvent:
+class ActEvent(NamedTuple):
     """What an observer of the acting system is told (``Acting.add_observer``).
 
     ``what`` is ``act`` (an act was performed: ``name`` is the act's name, ``term`` the
     act, ``kind`` one of ``primitive``, ``control``, ``mental``, ``plan``) or ``believe``
     / ``disbelieve`` (while performing, ``term`` became a hypothesis or stopped being
-    one; ``kind`` is ``mental``). ``time`` is ``time.monotonic()`` seconds."""
+    one; ``kind`` is ``mental``). ``time`` is ``time.monotonic()`` seconds. (A tuple: an
+    observed avoid step makes 17 of them, and a frozen dataclass costs four times as
+    much to make.)"""
 
     what: str
     name: str
