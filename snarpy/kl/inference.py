@@ -103,7 +103,7 @@ class Engine:
         self.agenda: deque = deque()
         self.derived: list[Term] = []
         self.forward_queue: deque | None = None
-        self._canon: dict[Term, Term] = {}
+        self._canon = terms.canonical  # a pure function of the term: shared by episodes
         self._tallies: dict[tuple, _Tally | None] = {}
         self._started: set[tuple] = set()  # tallies forward inference started
         self.budget = MAX_STEPS

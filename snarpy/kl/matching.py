@@ -233,11 +233,12 @@ def _unify_sets(x, y, s: dict, qvars: bool) -> dict | None:
 
 def open_pattern(terms: Terms, pattern: Term) -> tuple[Term, dict[Var, Var]]:
     """``pattern`` with its ``?x`` variables turned into logical ones for inference;
-    also the map from each ``?x`` to its logical stand-in."""
-    qv = [v for v in pattern.vars if type(v) is Var and v.scope == "q"]
-    if not qv:
-        return pattern, {}
-    mapping = {v: terms.var("q" + v.name, "c") for v in qv}
-    return rename(terms, pattern, mapping), mapping
+    also the map from each ``?x`` to its logical stand-in (kept: do not change it)."""
+    opened = terms.opened.get(pattern)
+    if opened is None:
+        qv = [v for v in pattern.vars if type(v) is Var and v.scope == "q"]
+        mapping = {v: terms.var("q" + v.name, "c") for v in qv}
+        opened = terms.opened[pattern] = (rename(terms, pattern, mapping), mapping)
+    return opened
 
 

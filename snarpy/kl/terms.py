@@ -169,6 +169,10 @@ class Terms:
         #: they are built; terms inference builds get a number when first believed.
         self.numbering = False
         self.frames: dict[str, tuple[str, tuple]] = dict(FRAMES)
+        #: Renamings asked for again and again (an act's query, each step), kept: a
+        #: term's canonical goal form, and a query with its ?x turned logical.
+        self.canonical: dict[Term, Term] = {}
+        self.opened: dict[Term, tuple[Term, dict]] = {}
 
     def __len__(self) -> int:
         return len(self._table)
