@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import ctypes
 import os
+import select
 import signal
 import subprocess
 import sys
 import tempfile
+import time
 from collections.abc import Callable
 
 START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
@@ -40,6 +42,22 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Calla
             os._exit(1)
 
     return prepare
+
+
+def _exited(proc: subprocess.Popen, timeout: float) -> None:
+    """Wait up to ``timeout`` s for ``proc`` to exit, woken as it does (by a pidfd):
+    ``Popen.wait`` with a timeout polls, and sleeps up to 50 ms past the exit, which
+    every run's end paid while the lower brain wrote its outputs."""
+    if proc.poll() is not None or not hasattr(os, "pidfd_open"):
+        return
+    try:
+        fd = os.pidfd_open(proc.pid)
+    except OSError:
+        return
+    try:
+        select.select([fd], [], [], timeout)
+    finally:
+        os.close(fd)
 
 
 class LowerBrain:
@@ -99,8 +117,10 @@ class LowerBrain:
 
     def ended_by_itself(self, timeout: float) -> bool:
         """Wait up to ``timeout`` s for it to exit; True if it did, with status 0."""
+        deadline = time.monotonic() + timeout
+        _exited(self.proc, timeout)
         try:
-            return self.proc.wait(timeout=timeout) == 0
+            return self.proc.wait(timeout=max(0.0, deadline - time.monotonic())) == 0
         except subprocess.TimeoutExpired:
             return False
 
