@@ -359,10 +359,12 @@ class Endpoint:
         self._flush()
 
     def _flush(self) -> None:
+        """Send the answers still unsent, without waiting on the bridge (``post``): a
+        peer gone meanwhile is heard of at the next request."""
         if self.unsent:
             sending, self.unsent = self.unsent, []
             try:
-                self.bridge.send_all(sending)
+                self.bridge.post(sending)
             except robotipc.PeerGone as error:
                 self._gone(error)
 

@@ -145,6 +145,12 @@ class Bridge:
         for message in messages:
             self.send(message)
 
+    def post(self, messages: Sequence[str]) -> None:
+        """``send_all(messages)`` without waiting to hear that they are on the queue: a
+        failure to send them (the peer has gone) is raised by the next operation. (The
+        mqi back end reads its helper's replies to them then, with the next replies.)"""
+        self.send_all(messages)
+
     def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
         """``send_all(messages)``, then ``receive(timeout)``: a question and its answer.
         (The mqi back end hands its helper the question and the wait in one go.)"""

@@ -32,6 +32,7 @@ from snarpy.robotipc.queues import claim, release, unlink_queues
 
 _USE_DIRECT = "use the direct back end (backend='direct'; --backend direct)"
 MAX_WAIT_MS = 10**15  # the longest wait mqI takes (mqi/helper.h): for ever, in practice
+MAX_OWED = 64  # posted SENDs whose replies may wait unread (a few bytes each)
 
 
 def _ms(seconds: float | None) -> int:
@@ -120,6 +121,7 @@ class MqiBridge(Bridge):
         self._in = self._proc.stdout.fileno()
         self._buffer = bytearray()
         self._held: deque[str] = deque()  # messages received ahead of receive()
+        self._owed = 0  # replies to posted SENDs, not read yet
         self._broken = False
         self._closed = False
         self._finalizer = weakref.finalize(self, _stop_helper, self._proc, queues)
@@ -183,21 +185,40 @@ class MqiBridge(Bridge):
         The helper takes requests in order and answers each, so a directive's messages and
         the wait for its answer cost one wake-up of the helper and of this process, where
         one request at a time costs a round trip each (the paper's protocol, one message
-        per item, is unchanged: each is still its own SEND and its own queue message)."""
+        per item, is unchanged: each is still its own SEND and its own queue message).
+        The replies to what ``post`` sent come first; if one says the peer has gone, that
+        is raised here, and the messages this request took are kept for ``receive``."""
+        self._write(data)
+        self._broken = True  # until every reply has been read
+        owed, self._owed = self._owed, 0
+        posted = [self._reply() for _ in range(owed)]
+        replies = [self._reply() for _ in range(count)]
+        self._broken = False
+        for reply in posted:
+            if reply[0] != "OK":
+                self._held.extend(rest for word, rest in replies if word == "MSG")
+                self._sent(*reply)
+        return replies
+
+    def _write(self, data: bytes) -> None:
         if self._closed:
             raise RobotIPCError("robotipc: this bridge has been shut down")
         if self._broken:
             raise RobotIPCError("robotipc: this bridge broke earlier; shut it down")
-        self._broken = True  # until every reply has been read
+        self._broken = True  # a write cut short leaves the helper inside a request
         view = memoryview(data)
         try:
             while view:
                 view = view[os.write(self._out, view) :]
         except BrokenPipeError:
             raise self._fail("robotipc") from None
-        replies = [self._reply() for _ in range(count)]
         self._broken = False
-        return replies
+
+    def post(self, messages: Sequence[str]) -> None:
+        self._write(self._sends(messages))
+        self._owed += len(messages)
+        if self._owed > MAX_OWED:  # their replies must not fill the helper's output pipe
+            self._requests(b"", 0)
 
     @staticmethod
     def _check(word: str, rest: str) -> None:

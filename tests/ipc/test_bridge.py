@@ -102,6 +102,23 @@ def test_receive_waiting_takes_what_has_come_in_order_and_waits_only_for_the_fir
 
 
 @pytest.mark.parametrize(("ours", "theirs"), PAIRS)
+def test_posted_messages_arrive_in_order_and_a_peer_gone_is_heard_of_next(
+    prefix, peers, ours, theirs
+):
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
+        bridge.post(["one", "two"])
+        bridge.post(["three"])
+        assert bridge.receive_all(3) == ["one", "two", "three"]
+        bridge.post(["END"])
+        assert bridge.receive(timeout=10) == "BYE"
+        assert peer.finish() == 0  # it has gone
+        with pytest.raises(robotipc.PeerGone):
+            bridge.post(["anyone there?"])  # mqi: it is not known yet ...
+            bridge.receive(timeout=5)  # ... until the next request
+
+
+@pytest.mark.parametrize(("ours", "theirs"), PAIRS)
 def test_query_is_false_until_the_other_side_sends(prefix, peers, ours, theirs):
     peers("ask", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
