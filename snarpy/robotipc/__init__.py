@@ -4,10 +4,12 @@ Five operations, as in the paper: ``initialize(agent, q1, q2)``, ``send(message)
 ``receive(timeout=None)``, ``query(timeout=None)`` and ``shutdown()``. Agent 0 is the higher
 brain, agent 1 the lower; agent 0 sends on queue ``q1`` and receives on ``q2``, agent 1 the
 reverse. Queue identifier N is the POSIX queue ``/snarpy.N`` (another prefix may be given,
-e.g. for tests). Three more do several of those at once (``Bridge.send_all``,
-``exchange``: send, then receive the answer; ``receive_all``): the same messages, each its
-own, but the ``mqi`` back end hands them to its helper in one write, so a directive and its
-answer cost one round trip to the helper instead of one per message.
+e.g. for tests). A few more do several of those at once: ``Bridge.send_all``,
+``exchange`` (send, then receive the answer), ``receive_all`` (send, then receive that
+many), ``receive_waiting`` (send, then receive one and what else has come already) and
+``post`` (send without waiting to hear the messages are on the queue). The messages are
+the same, each its own, but the ``mqi`` back end hands them to its helper in one write, so
+a directive and its answer cost one round trip to the helper instead of one per message.
 
 Two back ends carry the same bytes over the same queues, so either side may use either:
 
