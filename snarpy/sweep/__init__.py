@@ -68,11 +68,12 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         else:
             rows[r.out] = task.row(r, summary)
     tracker = Progress(len(todo))
-    # The plot's library loads while the runs go, not after them, and on a local cluster
-    # only once a worker is idle (fewer runs left than workers): before, it would take
-    # a core from the runs. Elsewhere the cores are the workers' machines'.
+    # The plot's library (0.4 s of CPU) loads while the runs go, not after them; on a
+    # local cluster only once the last run is going (with one worker) or a worker is idle
+    # (with more): before, it would take a core from the runs, after, it would be waited
+    # for. Elsewhere the cores are the workers' machines'.
     local = client is None and scheduler is None
-    room = workers or os.cpu_count() or 1  # a local cluster's workers
+    room = max((workers or os.cpu_count() or 1) - 1, 1)  # runs left when it may load
     loading = threading.Thread(target=report.plotting, daemon=True)
 
     def load_plotting() -> None:
@@ -86,7 +87,7 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         rows[row["out"]] = row
         tracker.add(row)
         report.write_table(ordered(), root / "results.csv")
-        if tracker.total - tracker.done < room:
+        if tracker.total - tracker.done <= room:
             load_plotting()
         if progress is not None:
             progress(tracker)
@@ -95,7 +96,7 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         if todo:
             if progress is not None:
                 progress(tracker)
-            if not local or len(todo) < room:
+            if not local or len(todo) <= room:
                 load_plotting()
             connected = (contextlib.nullcontext(client) if client is not None
                          else cluster.connect(workers, scheduler))
