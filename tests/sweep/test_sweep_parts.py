@@ -124,3 +124,23 @@ def test_the_progress_line_says_done_failed_and_time_left():
     line = progress.bar(8)
     assert line.startswith("[####....] 2/4 runs, 1 failed, 0:1")
     assert progress.left_s() == pytest.approx(10, abs=1)
+
+
+def test_the_plot_library_loads_once_a_local_worker_is_idle(monkeypatch):
+    import threading
+
+    from snarpy import sweep
+    from snarpy.sweep import report
+
+    loaded = threading.Event()
+    monkeypatch.setattr(report, "plotting", loaded.set)
+    preload = sweep._plot_loader(local=True, workers=3)  # it may load with 2 runs left
+    for left in (16, 3):
+        preload(left)
+        assert not loaded.wait(0.05)
+    preload(2)
+    assert loaded.wait(5)
+    elsewhere = threading.Event()
+    monkeypatch.setattr(report, "plotting", elsewhere.set)
+    sweep._plot_loader(local=False, workers=None)(16)  # on another cluster: at once
+    assert elsewhere.wait(5)
