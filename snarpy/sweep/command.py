@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -55,6 +56,9 @@ def run_from_args(args: argparse.Namespace) -> int:
              else f"{count} local worker{'s' if count > 1 else ''}")
     talk = sys.stderr if args.json else sys.stdout
     print(f"{title}, on {where}", file=talk)
+    # Ctrl-C stops the sweep (see snarpy.sweep.cluster.execute) even when it was started
+    # with SIGINT ignored, as background jobs are: as `snarpy run` takes it too.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     show = None
     if sys.stderr.isatty():
         def show(progress: sweep.Progress) -> None:

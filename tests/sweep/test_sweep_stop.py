@@ -95,3 +95,25 @@ def _lower_brains(place):
     """The lower brains of this place's runs now going."""
     return [cmd for cmd in with_prefix(place.prefix) if " snarpy.sim PMLc " in cmd]
 
+
+
+def test_a_sweep_started_with_ctrl_c_ignored_still_stops_on_it(place):
+    """As `snarpy run` does: a background job (`snarpy sweep ... &` in a script) starts
+    with SIGINT ignored, and a Ctrl-C sent to it must still stop the sweep."""
+    args = ["sweep", "avoid", "--seeds", "0:1", "--duration", "200", "--workers", "1"]
+    sweep = subprocess.Popen([sys.executable, "-m", "snarpy", *args], cwd=place.path,
+                             env=place.env, stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True, start_new_session=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        assert wait_until(lambda: len(_lower_brains(place)) == 1, timeout=120)
+        os.killpg(sweep.pid, signal.SIGINT)
+        _, err = sweep.communicate(timeout=120)
+    finally:
+        if sweep.poll() is None:
+            os.killpg(sweep.pid, signal.SIGKILL)
+            sweep.wait()
+    assert sweep.returncode == 130, err
+    assert place.left_behind() == ([], [])
+    out = place.path / "sweeps" / "avoid"
+    assert [r["ended"] for r in rows(out / "results.csv")] == ["interrupted"]
