@@ -78,6 +78,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=DOCS, help="where the PNGs go (docs/)")
     args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)  # (Selenium writes nothing into a missing one)
     with tempfile.TemporaryDirectory() as work, chromium(1060, 900) as driver:
         replay_picture(driver, Path(work), args.out / "replay-avoid.png")
         live_picture(driver, Path(work), args.out / "live-avoid.png")
