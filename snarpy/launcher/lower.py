@@ -13,6 +13,8 @@ import tempfile
 import time
 from collections.abc import Callable
 
+from snarpy.launcher.signals import STOPPING
+
 START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
 END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
 
@@ -31,7 +33,7 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Calla
         # and still write its outputs.
         signal.signal(signal.SIGINT, signal.SIG_DFL)
         # The launcher holds them back while it forks (signals.held); the child must not.
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, (signal.SIGINT, signal.SIGTERM))
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING)
         # If the launcher dies before B's bridge has met its own (so B cannot learn of it
         # from the bridge), the kernel sends B that signal, which B ends on cleanly.
         try:

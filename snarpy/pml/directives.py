@@ -97,9 +97,9 @@ OK, BYE, ERROR, NONE = "OK", "BYE", "ERROR", "none"
 #: How many argument messages follow each directive word.
 ARGUMENTS = {DISTANCEQ: 1, MOVE: 2, STOP: 0, SLEEP: 1, POSEQ: 0, END: 0, SHADEQ: 0, BLOBQ: 1}
 #: How many messages PMLc takes off the bridge at once, at most: a directive and what came
-#: with it, up to what PMLb sends together (three DISTANCEQs of two messages each, or
-#: basic-move-step's MOVE and SLEEP: five). More would rarely find anything, and each one
-#: that finds nothing is one more reply line to read.
+#: with it, up to the most PMLb sends together (three DISTANCEQs of two messages each:
+#: six; basic-move-step's MOVE and SLEEP are five). More would rarely find anything, and
+#: each one that finds nothing is one more reply line to read.
 READ_AHEAD = 6
 
 
