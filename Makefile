@@ -9,7 +9,7 @@ STAMP  := $(VENV)/.snarpy-installed
 # reinstall: the manifest changes (and the install runs again) only when the list does.
 MANIFEST := $(VENV)/.snarpy-modules
 
-.PHONY: demo test bench lint clean-queues distclean FORCE
+.PHONY: demo test bench lint clean-queues distclean compiled FORCE
 
 $(MANIFEST): FORCE
 	@mkdir -p $(VENV)
@@ -31,17 +31,23 @@ $(STAMP): pyproject.toml CMakeLists.txt $(wildcard mqi/*.c mqi/*.h) $(MANIFEST) 
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-demo: $(STAMP)
+# Python's bytecode, written ahead: where PYTHONDONTWRITEBYTECODE is set (as on some CI
+# machines), every process would otherwise compile snarpy's modules from source each time
+# it starts, about 0.1 s of each run's start-up. Only what changed is compiled again.
+compiled: $(STAMP)
+	@$(PY) -m compileall -q snarpy brains examples
+
+demo: compiled
 	$(VENV)/bin/snarpy run avoid --world walls
 
-test: $(STAMP)
+test: compiled
 	$(VENV)/bin/ruff check --quiet snarpy brains examples tests benchmarks
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check snarpy brains examples tests benchmarks
 
-bench: $(STAMP)
+bench: compiled
 	$(PY) benchmarks/ipc.py --json
 
 clean-queues: $(STAMP)
