@@ -18,6 +18,7 @@ from snarpy.errors import SnarpyError
 from snarpy.options import add_run_options
 
 if TYPE_CHECKING:
+    from snarpy.children import EarlyLower
     from snarpy.launcher import Remote
 
 Adder = Callable[[argparse._SubParsersAction], None]
@@ -99,7 +100,27 @@ _STOPPED = {"interrupted": 130, "terminated": 143}
 
 
 def _run(args: argparse.Namespace) -> int:
-    """``snarpy run``: the launcher does the run; this shows its progress and its end."""
+    """``snarpy run``: the launcher does the run; this shows its progress and its end.
+
+    The lower brain's process starts first, before the launcher and the agent load: its
+    own loading (pybullet, numpy, the SAL) is the longer, and runs meanwhile on the other
+    core. It is called off if the run never gets that far; a Ctrl-C or SIGTERM from its
+    start on ends the run as one once the run is on does (``main``: one line, 130 or 143).
+    """
+    from snarpy.children import EarlyLower
+    from snarpy.signals import Signals
+
+    with Signals():
+        early = (EarlyLower(["snarpy", *args.command_line]) if args.connect is None
+                 and not args.view else None)
+        try:
+            return _run_with(args, early)
+        finally:
+            if early is not None:
+                early.close()
+
+
+def _run_with(args: argparse.Namespace, early: EarlyLower | None) -> int:
     from snarpy import launcher
 
     remote = _remote(args)
@@ -128,7 +149,7 @@ def _run(args: argparse.Namespace) -> int:
         seed=args.seed, realtime=args.realtime or args.gui, gui=args.gui, out_dir=out,
         backend=args.backend, progress=show, higher=brain, remote=remote, replay=not args.no_replay,
         view=args.view, view_port=args.view_port,
-        say=lambda line: print(line, file=sys.stderr, flush=True),
+        say=lambda line: print(line, file=sys.stderr, flush=True), early=early,
     )
     if show is not None:
         print(file=sys.stderr)
@@ -380,6 +401,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser(argv)
     args = parser.parse_args(argv)
+    args.command_line = argv
     try:
         return int(args.func(args) or 0)
     except SnarpyError as error:

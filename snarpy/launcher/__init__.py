@@ -28,8 +28,9 @@ PMLb (``basic_move_step``'s 0.25 s), so ``--duration`` counts PMLb's sleeps and 
 run repeats exactly. With ``--realtime`` it counts wall-clock seconds.
 
 The package: ``runs`` (``Run``: a run's arguments, checked), ``lower`` (process B),
-``higher`` (``HigherBrain``, ``KLBrain``, ``ChildBrain``), ``signals`` (Ctrl-C, SIGTERM),
-and here the three steps (``start``, ``perform``, ``finish``), ``launch`` and ``run_agent``.
+``higher`` (``HigherBrain``, ``KLBrain``, ``ChildBrain``), and here the three steps
+(``start``, ``perform``, ``finish``), ``launch`` and ``run_agent``. Ctrl-C and SIGTERM
+are ``snarpy.signals``'s; what each child does first, ``snarpy.children``'s.
 """
 
 from __future__ import annotations
@@ -44,11 +45,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from snarpy import robotipc
+from snarpy.children import EarlyLower
 from snarpy.errors import SnarpyError
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
 from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, RemoteLower
 from snarpy.launcher.runs import OUTPUTS, Remote, Run
-from snarpy.launcher.signals import Interrupted, Signals, held
+from snarpy.signals import Interrupted, Signals, held
 
 if TYPE_CHECKING:
     from snarpy.agents import Agent
@@ -74,10 +76,12 @@ class Outcome:
 
 
 def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
-           say: Callable[[str], None] | None = None) -> dict[str, Any]:
+           say: Callable[[str], None] | None = None,
+           early: EarlyLower | None = None) -> dict[str, Any]:
     """Run ``brain`` with a lower brain as ``run`` says; return the summary (also in the
     out dir). A failed run still writes its summary, then raises ``SnarpyError``.
-    ``say(line)`` is told the live page's address (``run.view``)."""
+    ``say(line)`` is told the live page's address (``run.view``); ``early``: the lower
+    brain's process, started already (``LowerBrain``), else one is started here."""
     from snarpy.view.watch import AgentWatch
 
     with Signals() as signals:
@@ -95,7 +99,7 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
                 lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
                          else LowerBrain(run.lower_args(brain.lower_duration(run)),
                                          gated=gated, brain=brain.lower_brain,
-                                         feed_fd=watch.feed_fd))
+                                         feed_fd=watch.feed_fd, early=early))
             if gated:
                 brain.prepare(run)
             watch.observe(brain.observe)
@@ -276,6 +280,7 @@ def run_agent(
     view_port: int = 0,
     say: Callable[[str], None] | None = None,
     remote: Remote | None = None,
+    early: EarlyLower | None = None,
 ) -> dict[str, Any]:
     """Run an agent on a robot in a world; return the summary (also in ``out_dir``).
 
@@ -291,7 +296,9 @@ def run_agent(
     127.0.0.1:``view_port`` (0: a free port) during the run, its address told to ``say``.
     ``remote`` (a ``Remote``): the lower brain is not started here but reached where it
     listens (``snarpy lower --listen``); ``world``, ``robot`` and ``realtime`` are then its
-    own, and this side's summary holds the higher brain's part only.
+    own, and this side's summary holds the higher brain's part only. ``early``: the lower
+    brain's process, started before this was called (``snarpy.children.EarlyLower``: its
+    loading then overlaps this process's), which the run takes over.
     """
     from snarpy.agents import find_agent
 
@@ -301,4 +308,4 @@ def run_agent(
     checked = Run.checked(higher.name, world, robot, duration, seed, realtime, gui, out_dir,
                           backend, queues, prefix, replay, view, view_port,
                           remote)
-    return launch(higher, checked, progress, say)
+    return launch(higher, checked, progress, say, early)

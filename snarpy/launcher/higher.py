@@ -59,17 +59,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from snarpy import robotipc
+from snarpy.children import child_preexec
 from snarpy.errors import SnarpyError
 from snarpy.foreign import bridge_environment
-from snarpy.launcher.lower import (
-    END_TIMEOUT_S,
-    LowerBrain,
-    RemoteLower,
-    child_preexec,
-)
-from snarpy.launcher.signals import held
+from snarpy.launcher.lower import END_TIMEOUT_S, LowerBrain, RemoteLower
 from snarpy.pml import pmlb
 from snarpy.resources import mqi_path
+from snarpy.signals import held
 
 if TYPE_CHECKING:
     from snarpy.agents import Agent

@@ -1,9 +1,8 @@
 """Process B, the lower brain (``python -m snarpy.sim PMLc``), as the launcher starts and
-stops it; and what every child of the launcher does before it runs."""
+stops it (what every child of the launcher does before it runs is ``snarpy.children``'s)."""
 
 from __future__ import annotations
 
-import ctypes
 import os
 import select
 import signal
@@ -11,39 +10,11 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
 
-from snarpy.launcher.signals import STOPPING
+from snarpy.children import EarlyLower, child_preexec
 
 START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
 END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
-
-
-_PR_SET_PDEATHSIG = 1  # linux/prctl.h
-
-
-def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Callable[[], None]:
-    """What a child of ``launcher`` (process B, a foreign higher brain, a sweep's run) does
-    before it runs, in the forked child; ``on_parent_death`` is the signal the kernel sends
-    it if ``launcher`` dies first."""
-
-    def prepare() -> None:
-        # SIGINT means KeyboardInterrupt even when the launcher itself was started with
-        # SIGINT ignored (as background jobs are): it is how the launcher asks B to stop
-        # and still write its outputs.
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        # The launcher holds them back while it forks (signals.held); the child must not.
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING)
-        # If the launcher dies before B's bridge has met its own (so B cannot learn of it
-        # from the bridge), the kernel sends B that signal, which B ends on cleanly.
-        try:
-            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, on_parent_death, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-        if os.getppid() != launcher:  # it died already, before prctl took
-            os._exit(1)
-
-    return prepare
 
 
 def _exited(proc: subprocess.Popen, timeout: float) -> None:
@@ -70,21 +41,32 @@ class LowerBrain:
     off; so its start-up overlaps the higher brain's loading, and a higher brain that
     fails to load still costs nothing. ``brain``: the lower brain's brain (PMLc, or one
     that asks a reasoner); ``feed_fd``: the write end of a pipe for B's live-view feed
-    (``--view``), which B inherits.
+    (``--view``), which B inherits. ``early``: the process to use, started before the run
+    was known (``snarpy.children.EarlyLower``, as ``snarpy run`` does); with a
+    ``feed_fd`` it cannot inherit, it is called off and B started anew.
     """
 
     patience = START_TIMEOUT_S  # wall seconds it may take to answer its first directive
 
     def __init__(self, args: list[str], brain: str = "PMLc", gated: bool = False,
-                 feed_fd: int | None = None) -> None:
-        self.stderr = tempfile.TemporaryFile()
+                 feed_fd: int | None = None, early: EarlyLower | None = None) -> None:
         self.gated = gated
-        fds = () if feed_fd is None else (feed_fd,)
+        argv = [brain, *args, *(["--set", "gate=stdin"] if gated else [])]
         if feed_fd is not None:
-            args = [*args, "--feed-fd", str(feed_fd)]
+            argv += ["--feed-fd", str(feed_fd)]
+            if early is not None:
+                early.close()
+                early = None
+        if early is not None:
+            early.send(argv)
+            self.proc, self.stderr = early.proc, early.stderr
+            if not gated:  # nothing more is to come down its stdin
+                self.proc.stdin.close()
+            return
+        self.stderr = tempfile.TemporaryFile()
+        fds = () if feed_fd is None else (feed_fd,)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "snarpy.sim", brain, *args,
-             *(["--set", "gate=stdin"] if gated else [])],
+            [sys.executable, "-m", "snarpy.sim", *argv],
             stdin=subprocess.PIPE if gated else subprocess.DEVNULL,
             stdout=subprocess.DEVNULL, stderr=self.stderr,
             process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written

@@ -13,6 +13,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from snarpy.children import ARGS_ON_STDIN, read_args
 from snarpy.errors import SnarpyError
 from snarpy.options import (
     MAX_DURATION_S,
@@ -126,6 +127,24 @@ def lower_from_args(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     return 130 if summary["ended"] == "interrupted" else 0
+
+
+def _preload() -> None:
+    """What any lower brain's run will import, whatever its arguments: loaded before they
+    come, while the launcher loads its own part."""
+    import numpy  # noqa: F401
+
+    import snarpy.sim.bullet  # noqa: F401 - pybullet, without its banner
+    import snarpy.sim.clock  # noqa: F401
+    import snarpy.sim.outputs  # noqa: F401
+    import snarpy.sim.robots  # noqa: F401
+    import snarpy.sim.world  # noqa: F401
+    import snarpy.view.record  # noqa: F401
+    from snarpy.sim.loader import load_brain
+
+    load_brain("PMLc")  # and what the brains' brain imports (the directives, robotipc)
+
+
 def _progress_printer() -> Callable[[float, float], None]:
     def show(sim: float, total: float) -> None:
         print(f"\r  simulated {sim:7.1f} / {total:.0f} s", end="", file=sys.stderr, flush=True)
@@ -135,7 +154,22 @@ def _progress_printer() -> Callable[[float, float], None]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m snarpy.sim BRAIN [options]``: the same as ``snarpy brain``."""
+    """``python -m snarpy.sim BRAIN [options]``: the same as ``snarpy brain``.
+
+    ``python -m snarpy.sim --args-on-stdin`` (``snarpy.children.EarlyLower``) loads what
+    every lower brain needs first, then reads its arguments from its stdin as one JSON
+    line; at the end of its stdin instead, it exits having done nothing. (Words after the
+    flag only label the process, for ps.)"""
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == [ARGS_ON_STDIN]:
+        _preload()
+        try:
+            argv = read_args(sys.stdin)
+        except ValueError as error:
+            print(f"snarpy: error: {error}", file=sys.stderr)
+            return 2
+        if argv is None:
+            return 0  # called off: the run never got this far
     parser = argparse.ArgumentParser(prog="python -m snarpy.sim",
                                      description="run a brain alone (the lower brain)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")

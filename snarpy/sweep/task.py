@@ -20,7 +20,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from snarpy.launcher.lower import child_preexec
+from snarpy.children import child_preexec
 from snarpy.sweep.plan import Run
 
 END_TIMEOUT_S = 60.0  # an interrupted run writes its outputs, then exits

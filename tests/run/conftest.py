@@ -110,5 +110,5 @@ def start_run(clean_after):
             proc.kill()
             proc.wait()
         for pid, cmd in processes().items():
-            if "snarpy.sim PMLc" in cmd and str(clean_after) in cmd:
+            if " -m snarpy.sim " in cmd and str(clean_after) in cmd:
                 os.kill(pid, signal.SIGKILL)

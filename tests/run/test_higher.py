@@ -176,7 +176,7 @@ def test_either_brain_dying_ends_a_foreign_run_in_one_line(clean_after, victim):
             pids = [pid for pid, cmd in processes().items() if cmd.split()[1:2] == [str(BRAIN)]]
         else:
             pids = [pid for pid, cmd in processes().items()
-                    if "snarpy.sim PMLc" in cmd and str(out) in cmd]
+                    if " -m snarpy.sim " in cmd and str(out) in cmd]
         assert len(pids) == 1
         os.kill(pids[0], signal.SIGKILL)
         _, stderr = proc.communicate(timeout=90)

@@ -120,7 +120,7 @@ def test_the_launcher_dying_at_start_up_takes_the_lower_brain_with_it(clean_afte
     proc = subprocess.Popen([sys.executable, "-m", "snarpy", "run", "avoid", "--out", str(out)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=ROOT_ENV)
     # kill the launcher as soon as process B exists, before the two bridges can have met
-    assert wait_until(lambda: any("snarpy.sim PMLc" in c and str(out) in c
+    assert wait_until(lambda: any(" -m snarpy.sim " in c and str(out) in c
                                   for c in processes().values()), timeout=60)
     proc.kill()
     proc.wait()

@@ -125,7 +125,7 @@ def test_the_lower_brain_dying_keeps_the_acts_done_until_then(clean_after, start
     out = clean_after / "killed"
     proc = start_run(out)
     lower = [pid for pid, cmd in processes().items()
-             if "snarpy.sim PMLc" in cmd and str(out) in cmd]
+             if " -m snarpy.sim " in cmd and str(out) in cmd]
     os.kill(lower[0], signal.SIGKILL)
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 2 and "the lower brain died" in stderr
@@ -177,7 +177,7 @@ def test_a_stop_during_start_up_is_one_line_and_leaves_nothing(clean_after, sig,
          "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=ROOT_ENV, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
-        assert wait_until(lambda: any("snarpy.sim PMLc" in c and str(out) in c
+        assert wait_until(lambda: any(" -m snarpy.sim " in c and str(out) in c
                                       for c in processes().values()), timeout=60)
         time.sleep(delay)
         proc.send_signal(sig)
@@ -202,8 +202,9 @@ def test_a_stop_during_start_up_is_one_line_and_leaves_nothing(clean_after, sig,
 
 
 def test_the_lower_brain_loads_while_the_agent_does_and_waits_unconnected(clean_after):
-    """Start-up overlaps: process B is started before the agent's PMLa module is read,
-    and until the agent has loaded it has started no helper (so it made no queue)."""
+    """Start-up overlaps: process B is started first (before the launcher loads, so before
+    the agent's PMLa module is read), and until the agent has loaded it has started no
+    helper (so it made no queue)."""
     out = clean_after / "out"
     agent = clean_after / "watcher.snepslog"
     agent.write_text("ActPlan(look, snsequence(glance, glance)).\n")
@@ -218,7 +219,7 @@ def test_the_lower_brain_loads_while_the_agent_does_and_waits_unconnected(clean_
         "            cmd = open(f'/proc/{pid}/cmdline', 'rb').read().replace(b'\\0', b' ')\n"
         "        except OSError:\n"
         "            continue\n"
-        f"        if b'snarpy.sim PMLc' in cmd and {str(out)!r}.encode() in cmd:\n"
+        f"        if b' -m snarpy.sim ' in cmd and {str(out)!r}.encode() in cmd:\n"
         "            return int(pid)\n\n"
         "def _children(pid):\n"
         "    found = []\n"
@@ -238,7 +239,9 @@ def test_the_lower_brain_loads_while_the_agent_does_and_waits_unconnected(clean_
         "    time.sleep(0.05)\n"
         "time.sleep(1.0)  # long enough for B to load and, were it not gated, start its helper\n"
         f"open({str(seen)!r}, 'w').write(json.dumps(\n"
-        "    {'lower': lower, 'helpers': len(_children(lower)) if lower else None}))\n\n"
+        "    {'lower': lower, 'helpers': len(_children(lower)) if lower else None,\n"
+        "     'early': lower and b'--args-on-stdin'\n"
+        "              in open(f'/proc/{lower}/cmdline', 'rb').read()}))\n\n"
         "@primaction\n"
         "def glance(kl):\n"
         "    ask_distance('front')\n"
@@ -248,5 +251,6 @@ def test_the_lower_brain_loads_while_the_agent_does_and_waits_unconnected(clean_
     assert result.returncode == 0, result.stderr
     while_loading = json.loads(seen.read_text())
     assert while_loading["lower"] is not None  # B was there while the agent loaded ...
-    assert while_loading["helpers"] == 0  # ... and had started nothing
+    assert while_loading["helpers"] == 0  # ... and had started nothing ...
+    assert while_loading["early"]  # ... started before the launcher knew the run
     assert json.loads(result.stdout)["primitive_acts"] == {"glance": 2}

@@ -1,4 +1,8 @@
-"""Ctrl-C and SIGTERM while a run is on: each ends the run cleanly, and none is lost."""
+"""Ctrl-C and SIGTERM while a run is on: each ends the run cleanly, and none is lost.
+
+A base module: ``snarpy run`` takes both before it loads anything (``snarpy.cli``), and
+the launcher while the run is on (``snarpy.launcher``).
+"""
 
 from __future__ import annotations
 
@@ -53,7 +57,8 @@ class Signals:
 def held() -> Iterator[None]:
     """Hold Ctrl-C and SIGTERM back while a child is started: one that comes meanwhile is
     raised as the block ends, once the child is known (so it can be stopped), never between
-    the fork and the assignment. The child unblocks them itself (``child_preexec``)."""
+    the fork and the assignment. The child unblocks them itself
+    (``snarpy.children.child_preexec``)."""
     before = signal.pthread_sigmask(signal.SIG_BLOCK, STOPPING)
     try:
         yield

@@ -1,0 +1,85 @@
+"""Process B started before its run is known (``snarpy.children.EarlyLower``): it loads,
+takes its command line from its stdin, and is called off cleanly when none comes."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+from run.conftest import processes
+
+from snarpy.children import ARGS_ON_STDIN, EarlyLower
+from snarpy.launcher import LowerBrain
+
+EARLY = [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN]
+
+
+def early_b(tmp_path, line: bytes | None) -> subprocess.CompletedProcess:
+    """B started early in ``tmp_path``, sent ``line`` (None: its stdin just ends)."""
+    return subprocess.run(EARLY, input=line or b"", capture_output=True, cwd=tmp_path,
+                          timeout=120)
+
+
+def test_b_runs_the_command_line_it_is_sent(tmp_path):
+    out = tmp_path / "out"
+    line = json.dumps(["Avoid", "--duration", "2", "--seed", "4", "--out", str(out)])
+    done = early_b(tmp_path, line.encode() + b"\n")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((out / "summary.json").read_text())
+    assert (summary["brain"], summary["seed"], summary["sim_seconds"]) == ("Avoid", 4, 2.0)
+
+
+def test_b_whose_stdin_ends_first_exits_having_done_nothing(tmp_path):
+    done = early_b(tmp_path, None)
+    assert (done.returncode, done.stdout, done.stderr) == (0, b"", b"")
+    assert list(tmp_path.iterdir()) == []  # no runs/ dir, no outputs
+
+
+def test_a_garbled_command_line_is_one_clear_line(tmp_path):
+    done = early_b(tmp_path, b'{"brain": "Avoid"}\n')
+    assert done.returncode == 2
+    assert done.stderr.decode().splitlines() == [
+        "snarpy: error: --args-on-stdin: expected a JSON list of strings on stdin, got "
+        "'{\"brain\": \"Avoid\"}'"]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_called_off_it_is_gone_at_once(tmp_path):
+    early = EarlyLower(["test-early", str(tmp_path)])
+    assert any(str(tmp_path) in cmd for cmd in processes().values())  # labelled for ps
+    early.close()
+    assert early.proc.returncode is not None
+    assert not any(str(tmp_path) in cmd for cmd in processes().values())
+
+
+def test_a_live_view_run_starts_b_anew_with_the_pipe(tmp_path):
+    """B must inherit the live view's pipe, which the early process was not given: it is
+    called off and B started with it."""
+    early = EarlyLower(["test-early", str(tmp_path)])
+    read, write = os.pipe()
+    lower = None
+    try:
+        lower = LowerBrain(["--out", str(tmp_path / "out")], gated=True, feed_fd=write,
+                           early=early)
+        assert early.proc.returncode is not None  # called off ...
+        assert lower.proc is not early.proc and lower.alive()  # ... and B started anew
+        assert f"--feed-fd {write}" in " ".join(lower.proc.args)
+    finally:
+        if lower is not None:
+            lower.close()
+        os.close(read)
+        os.close(write)
+
+
+def test_a_run_takes_over_the_early_process_and_closes_nothing_of_it(tmp_path):
+    early = EarlyLower(["test-early", str(tmp_path)])
+    lower = LowerBrain(["--out", str(tmp_path / "out")], gated=True, early=early)
+    try:
+        assert lower.proc is early.proc and lower.alive()
+        early.close()  # it is the run's now: closing the early handle leaves it alone
+        assert lower.alive()
+    finally:
+        lower.close()
+    assert lower.proc.returncode is not None
