@@ -1,5 +1,3 @@
-import sys
+from snarpy.cli import entry
 
-from snarpy.cli import main
-
-sys.exit(main())
+entry()

@@ -10,15 +10,19 @@ launcher's ``LowerBrain`` takes it over once the run is known.
 
 from __future__ import annotations
 
+import atexit
+import contextlib
 import ctypes
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 from collections.abc import Callable, Sequence
-from typing import TextIO
+from typing import BinaryIO, TextIO
 
 from snarpy.signals import STOPPING, held
 
@@ -51,6 +55,102 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Calla
     return prepare
 
 
+# In a process that has loaded process B's modules already (a sweep's warm run:
+# ``snarpy.sweep.warm``), what B runs (``python -m snarpy.sim --args-on-stdin``'s main):
+# ``EarlyLower`` then forks B from this process rather than start Python afresh.
+warm_lower: Callable[[], int] | None = None
+
+
+class Forked:
+    """A child forked without a new program (``EarlyLower`` in a warm process): what of
+    ``subprocess.Popen`` the launcher uses of process B."""
+
+    def __init__(self, pid: int, stdin: BinaryIO, args: list[str]) -> None:
+        self.pid, self.stdin, self.args = pid, stdin, args
+        self.returncode: int | None = None
+
+    def _reap(self, flags: int) -> int | None:
+        if self.returncode is None:
+            try:
+                pid, status = os.waitpid(self.pid, flags)
+            except ChildProcessError:  # reaped elsewhere: its status is lost
+                pid, status = self.pid, 255 << 8
+            if pid == self.pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def poll(self) -> int | None:
+        return self._reap(os.WNOHANG)
+
+    def wait(self, timeout: float | None = None) -> int:
+        if timeout is not None and self.poll() is None:
+            with contextlib.suppress(OSError):
+                fd = os.pidfd_open(self.pid)
+                try:
+                    select.select([fd], [], [], timeout)
+                finally:
+                    os.close(fd)
+            if self.poll() is None:
+                raise subprocess.TimeoutExpired(self.args, timeout)
+        return self._reap(0)
+
+    def send_signal(self, sig: int) -> None:
+        if self.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(self.pid, sig)
+
+    def kill(self) -> None:
+        self.send_signal(signal.SIGKILL)
+
+
+def _fork(body: Callable[[], int], args: list[str], stderr: int) -> Forked:
+    """Fork a child that runs ``body`` with a pipe for its stdin (ours to write), nothing
+    for its stdout and ``stderr``, as ``child_preexec`` would have it; it exits with
+    ``body``'s status and never returns here."""
+    launcher = os.getpid()
+    read, write = os.pipe()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):
+            stream.flush()  # or the child writes our buffered output again
+    pid = os.fork()
+    if pid == 0:
+        status = 1
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(read, 0)
+            os.dup2(null, 1)
+            os.dup2(stderr, 2)
+            os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+            os.setpgid(0, 0)  # Ctrl-C is the launcher's to pass on, so outputs get written
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            child_preexec(launcher)()
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            atexit._clear()  # the launcher's are the launcher's
+            name_process(args)
+            status = body()
+        except SystemExit as stop:
+            status = stop.code if isinstance(stop.code, int) else 1
+        except BaseException:  # noqa: BLE001 - told on its stderr, as a traceback
+            import traceback
+
+            traceback.print_exc()
+        finally:
+            exit_now(status, wait=False)
+    os.close(read)
+    return Forked(pid, os.fdopen(write, "wb"), args)
+
+
+def name_process(argv: Sequence[str]) -> None:
+    """Show a forked process in ps (and /proc/PID/cmdline) as ``argv``, the command it
+    would have been started with, where setproctitle is installed (``snarpy[sweep]``);
+    else it goes on showing its parent's."""
+    try:
+        from setproctitle import setproctitle
+    except ImportError:
+        return
+    setproctitle(" ".join(argv))
+
+
 class EarlyLower:
     """Process B, started before its run is known. It loads, then reads its command line
     (a JSON list: ``python -m snarpy.sim``'s arguments) from its stdin, which stays its
@@ -62,11 +162,15 @@ class EarlyLower:
     def __init__(self, label: Sequence[str] = ()) -> None:
         self.stderr = tempfile.TemporaryFile()
         self.sent = False
+        # the label (the command it is for) only tells ps, and the tests, whose it is
+        command = [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN, *label]
         with held():  # a Ctrl-C comes once self.proc is known, for close() to stop
+            if warm_lower is not None and threading.active_count() == 1:
+                self.proc: subprocess.Popen | Forked = _fork(warm_lower, command,
+                                                             self.stderr.fileno())
+                return
             self.proc = subprocess.Popen(
-                # the label (the command it is for) only tells ps, and the tests, whose it is
-                [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN, *label],
-                stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.stderr,
+                command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.stderr,
                 process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written
                 preexec_fn=child_preexec(os.getpid()),
             )
@@ -105,3 +209,23 @@ def read_args(stream: TextIO) -> list[str] | None:
         raise ValueError(f"{ARGS_ON_STDIN}: expected a JSON list of strings on stdin, got "
                          f"{line.strip()[:80]!r}")
     return argv
+
+
+def exit_now(status: int, wait: bool = True) -> None:
+    """End this process with ``status`` once its work is done, without the interpreter's
+    teardown (freeing every module and object one by one: 20-30 ms of every run's end,
+    for memory the system takes back at once anyway). Buffered output is flushed and the
+    ``atexit`` functions run first, as on a normal exit; should a thread other than a
+    daemon still be going, the exit is the normal one, which waits for it (unless not
+    ``wait``: a forked child must never return into its parent's code)."""
+    others = [t for t in threading.enumerate()
+              if t is not threading.main_thread() and not t.daemon and t.is_alive()]
+    if others and wait:
+        sys.exit(status)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # closed, or its reader went away
+            pass
+    os._exit(status)

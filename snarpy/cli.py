@@ -254,9 +254,10 @@ def add_lower(sub: argparse._SubParsersAction) -> None:
 
         return command.lower_from_args(args)
 
-    from snarpy.sim.command import add_lower_arguments
+    if _builds(sub, "lower"):
+        from snarpy.sim.command import add_lower_arguments
 
-    add_lower_arguments(p)
+        add_lower_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -395,6 +396,13 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     for add in ADDERS:
         add(sub)
     return parser
+
+
+def entry() -> None:
+    """The ``snarpy`` command: ``main``, then out without the interpreter's teardown."""
+    from snarpy.children import exit_now
+
+    exit_now(main())
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -46,10 +46,28 @@ with quiet_fds():
 p = pybullet
 
 
+_ready: list[int] = []  # a DIRECT client opened ahead (``open_ahead``), not yet used
+
+
+def open_ahead() -> None:
+    """Open a DIRECT client now, for the next ``connect()`` to take: a lower brain does
+    it while it waits for its command line (opening one takes 15-30 ms)."""
+    if not _ready:
+        with quiet_fds():
+            client = p.connect(p.DIRECT)
+        if client >= 0:
+            _ready.append(client)
+
+
 def connect(gui: bool = False) -> int:
     """A new physics client (DIRECT, or GUI when asked); returns its client id."""
     from snarpy.errors import SnarpyError
 
+    if _ready:
+        ahead = _ready.pop()
+        if not gui:
+            return ahead
+        disconnect(ahead)  # a window was asked for: the one opened ahead has none
     if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
         raise SnarpyError("--gui needs a display, and DISPLAY is not set")
     with quiet_fds():

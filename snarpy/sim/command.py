@@ -129,9 +129,11 @@ def lower_from_args(args: argparse.Namespace) -> int:
     return 130 if summary["ended"] == "interrupted" else 0
 
 
-def _preload() -> None:
+def preload() -> None:
     """What any lower brain's run will import, whatever its arguments: loaded before they
-    come, while the launcher loads its own part."""
+    come, while the launcher loads its own part (and, in a sweep, once for all its runs:
+    ``snarpy.sweep.warm``). (What only the outputs need loads when
+    they are written: loading Pillow here, inline or in a thread, measured no faster.)"""
     import numpy  # noqa: F401
 
     import snarpy.sim.bullet  # noqa: F401 - pybullet, without its banner
@@ -162,7 +164,10 @@ def main(argv: list[str] | None = None) -> int:
     flag only label the process, for ps.)"""
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == [ARGS_ON_STDIN]:
-        _preload()
+        from snarpy.sim.bullet import open_ahead
+
+        preload()
+        open_ahead()  # a physics client, while the arguments are still to come
         try:
             argv = read_args(sys.stdin)
         except ValueError as error:

@@ -53,10 +53,13 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
 
     ``progress`` is called as the runs start and after each one ends. The table is
     rewritten as runs end, so a Ctrl-C (KeyboardInterrupt, raised on after the runs have
-    stopped) keeps what was done.
+    stopped) keeps what was done. On a cluster of its own, the runs start from a warm
+    process (``snarpy.sweep.warm``) that is gone when this returns; on another's, each
+    worker process keeps one for its runs, as long as it lives.
     """
-    from snarpy.sweep import cluster
+    from snarpy.sweep import cluster, warm
 
+    local = client is None and scheduler is None
     root = Path(out)
     root.mkdir(parents=True, exist_ok=True)
     rows: dict[str, dict[str, Any]] = {}
@@ -83,6 +86,8 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
 
     try:
         if todo:
+            if local:
+                warm.warm()  # the runs' warm process loads while Dask starts
             if progress is not None:
                 progress(tracker)
             preload(len(todo))
@@ -91,6 +96,8 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
             with connected as c:
                 cluster.execute(c, todo, uuid.uuid4().hex[:12], on_row)
     finally:
+        if local:
+            warm.close()
         found = report.groups(ordered())
         _write_reports(root, title, ordered(), found)
     return Outcome(ordered(), found, tracker.done, root)

@@ -36,13 +36,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run_from_args(args: argparse.Namespace) -> int:
     """Run the sweep the arguments describe; 0 when every run ended well, 1 when some
     failed (their rows say why)."""
-    from snarpy import sweep
-    from snarpy.sweep import cluster
+    from snarpy.sweep import warm
 
     if (args.agent is None) == (args.brain is None):
         raise SnarpyError("snarpy sweep needs an AGENT or --brain BRAIN (one of the two)")
     if args.workers is not None and args.workers < 1:
         raise SnarpyError(f"--workers must be at least 1, not {args.workers}")
+    local = args.scheduler is None
+    if local:  # the runs' warm process loads (on another core) while this one loads Dask
+        warm.warm()
+    try:
+        return _sweep(args)
+    finally:
+        if local:
+            warm.close()
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from snarpy import sweep
+    from snarpy.sweep import cluster
+
     cluster.distributed()  # fail now, in one line, if Dask is missing
     agent = args.brain or args.agent
     name = Path(agent).stem

@@ -39,11 +39,15 @@ class Run:
     def name(self) -> str:
         return Path(self.out).name
 
+    def args(self) -> list[str]:
+        """The run's ``snarpy`` command line, after ``snarpy``."""
+        return ["brain" if self.brain else "run", self.agent, "--world", self.world,
+                "--robot", self.robot, "--seed", str(self.seed),
+                "--duration", f"{self.duration:g}", "--out", self.out]
+
     def command(self) -> list[str]:
         """The command line of this run, with the Python that runs it."""
-        return [sys.executable, "-m", "snarpy", "brain" if self.brain else "run", self.agent,
-                "--world", self.world, "--robot", self.robot, "--seed", str(self.seed),
-                "--duration", f"{self.duration:g}", "--out", self.out]
+        return [sys.executable, "-m", "snarpy", *self.args()]
 
     def finished(self) -> dict[str, Any] | None:
         """The run's summary if its out dir holds a complete run of this one, else None."""

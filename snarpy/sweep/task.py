@@ -1,41 +1,33 @@
 """One run of a sweep, as a Dask worker does it: an ordinary ``snarpy run`` in a process
 of its own, whose summary becomes a row of the sweep's table.
 
-The run cannot tell it is in a sweep: it gets the same command line a user would type.
-It starts in a process group of its own, so a Ctrl-C at the terminal reaches the sweep
-(not the run), which then stops every run through ``stop_runs`` (SIGINT: a run interrupted that way
+The run cannot tell it is in a sweep: it gets the same command line a user would type,
+done by the same code, in a process forked from the worker's warm process
+(``snarpy.sweep.warm``: Python and snarpy loaded once, not for every run). It is in a
+process group of its own, so a Ctrl-C at the terminal reaches the sweep (not the run),
+which then stops every run through ``stop_runs`` (SIGINT: a run interrupted that way
 ends both its brains and removes its queues, as on a Ctrl-C of its own). Should the
-worker itself die, the kernel sends the run that SIGINT (``PR_SET_PDEATHSIG``); the
-thread that started it is the one waiting for it, so the signal cannot come early.
+worker itself die, its warm process is sent SIGTERM and ends, and the kernel sends each
+run SIGINT (``PR_SET_PDEATHSIG``).
 """
 
 from __future__ import annotations
 
-import os
 import signal
-import subprocess
 import tempfile
 import threading
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from snarpy.children import child_preexec
+from snarpy.sweep import warm
 from snarpy.sweep.plan import Run
 
 END_TIMEOUT_S = 60.0  # an interrupted run writes its outputs, then exits
 
 # The runs this process's workers have going, by sweep; sweeps told to stop start none.
 _lock = threading.Lock()
-_running: dict[str, set[subprocess.Popen]] = {}
+_running: dict[str, set[warm.WarmRun]] = {}
 _stopped: set[str] = set()
-
-
-def _preexec() -> Callable[[], None]:
-    # a worker may ignore SIGINT (a `dask worker` started in the background), and a run
-    # would inherit that: the run must take SIGINT as a Ctrl-C, and be sent one if its
-    # worker dies
-    return child_preexec(os.getpid(), on_parent_death=signal.SIGINT)
 
 
 def flatten(summary: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -57,7 +49,7 @@ def row(run: Run, summary: dict[str, Any] | None, ended: str | None = None) -> d
     return {**first, "duration": run.duration, **figures, "out": run.out}
 
 
-def _why(proc: subprocess.Popen, stderr: Any) -> str:
+def _why(proc: warm.WarmRun, stderr: Any) -> str:
     """A failed run's reason, in its own last words."""
     stderr.seek(0)
     lines = stderr.read().decode(errors="replace").strip().splitlines()
@@ -77,14 +69,15 @@ def run_one(run: Run, sweep: str = "") -> dict[str, Any] | None:
     done = run.finished()
     if done is not None:
         return row(run, done)
-    with tempfile.TemporaryFile() as stderr:
+    with tempfile.NamedTemporaryFile(prefix="snarpy-run-", suffix=".stderr") as stderr:
         with _lock:
             if sweep in _stopped:
                 return None
             Path(run.out).mkdir(parents=True, exist_ok=True)
-            proc = subprocess.Popen(run.command(), stdin=subprocess.DEVNULL,
-                                    stdout=subprocess.DEVNULL, stderr=stderr,
-                                    process_group=0, preexec_fn=_preexec())
+            try:
+                proc = warm.warm().start(run.args(), stderr.name)
+            except OSError as error:
+                return row(run, None, f"failed: {error}")
             _running.setdefault(sweep, set()).add(proc)
         try:
             proc.wait()

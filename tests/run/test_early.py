@@ -1,5 +1,6 @@
 """Process B started before its run is known (``snarpy.children.EarlyLower``): it loads,
-takes its command line from its stdin, and is called off cleanly when none comes."""
+takes its command line from its stdin, and is called off cleanly when none comes; what it
+does ahead (a physics client); and how snarpy's processes end (``exit_now``)."""
 
 from __future__ import annotations
 
@@ -8,9 +9,11 @@ import os
 import subprocess
 import sys
 
+import pytest
 from run.conftest import processes
 
 from snarpy.children import ARGS_ON_STDIN, EarlyLower
+from snarpy.errors import SnarpyError
 from snarpy.launcher import LowerBrain
 
 EARLY = [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN]
@@ -83,3 +86,48 @@ def test_a_run_takes_over_the_early_process_and_closes_nothing_of_it(tmp_path):
     finally:
         lower.close()
     assert lower.proc.returncode is not None
+
+
+def _python(code: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+
+
+def test_exit_now_flushes_runs_atexit_and_keeps_the_status():
+    done = _python("import atexit, sys\n"
+                   "from snarpy.children import exit_now\n"
+                   "atexit.register(lambda: print('atexit ran'))\n"
+                   "sys.stdout.write('buffered, no newline')\n"
+                   "exit_now(3)\n")
+    assert done.returncode == 3
+    assert done.stdout == "buffered, no newlineatexit ran\n"
+
+
+def test_exit_now_waits_for_a_thread_still_going():
+    done = _python("import threading, time\n"
+                   "from snarpy.children import exit_now\n"
+                   "def late():\n"
+                   "    time.sleep(0.3)\n"
+                   "    print('the thread finished', flush=True)\n"
+                   "threading.Thread(target=late).start()\n"
+                   "exit_now(4)\n")
+    assert (done.returncode, done.stdout) == (4, "the thread finished\n")
+
+
+def test_a_client_opened_ahead_is_the_next_direct_one_and_never_a_window(monkeypatch):
+    from snarpy.sim import bullet
+
+    bullet.open_ahead()
+    ahead = bullet._ready[0]
+    client = bullet.connect()
+    try:
+        assert client == ahead and bullet._ready == []
+        assert bullet.p.isConnected(physicsClientId=client)
+    finally:
+        bullet.disconnect(client)
+    bullet.open_ahead()
+    ahead = bullet._ready[0]
+    monkeypatch.delenv("DISPLAY", raising=False)  # so the window it asks for is refused
+    with pytest.raises(SnarpyError, match="--gui needs a display"):
+        bullet.connect(gui=True)
+    assert bullet._ready == [] and not bullet.p.isConnected(physicsClientId=ahead)

@@ -93,7 +93,7 @@ def test_ctrl_c_stops_the_workers_and_their_runs_and_the_same_command_finishes(p
 
 def _lower_brains(place):
     """The lower brains of this place's runs now going."""
-    return [cmd for cmd in with_prefix(place.prefix) if " -m snarpy.sim " in cmd]
+    return [cmd for cmd in with_prefix(place.prefix, place.path) if " -m snarpy.sim " in cmd]
 
 
 
