@@ -25,7 +25,7 @@ Point = tuple[float, float]
 
 
 @functools.cache
-def _font(points: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+def font(points: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     """Pillow's own font at ``points`` (1/72 inch) on this picture, supersampled."""
     return ImageFont.load_default(size=points * DPI / 72 * _SS)
 
@@ -40,7 +40,7 @@ def nice_ticks(low: float, high: float, most: int = 9) -> list[float]:
     return [round(k * step, 10) for k in range(first, math.floor(high / step + 1e-9) + 1)]
 
 
-def _label(value: float) -> str:
+def tick_label(value: float) -> str:
     text = f"{value:g}"
     return "0" if text == "-0" else text
 
@@ -99,7 +99,7 @@ class Canvas:
              raw: bool = True) -> None:
         """``text`` at 1x pixels ``at`` (or at metres, unless ``raw``)."""
         xy = (at[0] * _SS, at[1] * _SS) if raw else self.px(*at)
-        self.draw.text(xy, text, fill=AXES, font=_font(size), anchor=anchor)
+        self.draw.text(xy, text, fill=AXES, font=font(size), anchor=anchor)
 
     def axes(self, xlabel: str, ylabel: str) -> None:
         """The frame, ticks and tick labels on both axes, and the axis labels."""
@@ -110,14 +110,14 @@ class Canvas:
         for value in nice_ticks(xmin, xmax):
             px = self.px(value, ymin)[0] / _SS
             self.draw.line((px * _SS, y1 * _SS, px * _SS, (y1 + 4) * _SS), fill=AXES, width=_SS)
-            self.text((px, y1 + 6), _label(value), 10, "mt")
+            self.text((px, y1 + 6), tick_label(value), 10, "mt")
         for value in nice_ticks(ymin, ymax):
             py = self.px(xmin, value)[1] / _SS
             self.draw.line(((x0 - 4) * _SS, py * _SS, x0 * _SS, py * _SS), fill=AXES, width=_SS)
-            self.text((x0 - 6, py), _label(value), 10, "rm")
+            self.text((x0 - 6, py), tick_label(value), 10, "rm")
         self.text(((x0 + x1) / 2, y1 + 22), xlabel, 9, "mt")
         turned = Image.new("L", (160 * _SS, 20 * _SS), 0)
-        ImageDraw.Draw(turned).text((80 * _SS, 10 * _SS), ylabel, fill=255, font=_font(10),
+        ImageDraw.Draw(turned).text((80 * _SS, 10 * _SS), ylabel, fill=255, font=font(10),
                                     anchor="mm")
         turned = turned.rotate(90, expand=True)
         self.image.paste(AXES, (round((x0 - 46) * _SS) - turned.width // 2,

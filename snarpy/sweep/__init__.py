@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import os
-import threading
 import uuid
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -71,7 +69,6 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         else:
             rows[r.out] = task.row(r, summary)
     tracker = Progress(len(todo))
-    preload = _plot_loader(client is None and scheduler is None, workers)
 
     def ordered() -> list[dict[str, Any]]:
         return [rows[r.out] for r in runs if r.out in rows]
@@ -80,7 +77,6 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         rows[row["out"]] = row
         tracker.add(row)
         report.write_table(ordered(), root / "results.csv")
-        preload(tracker.total - tracker.done)
         if progress is not None:
             progress(tracker)
 
@@ -90,7 +86,6 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
                 warm.warm()  # the runs' warm process loads while Dask starts
             if progress is not None:
                 progress(tracker)
-            preload(len(todo))
             connected = (contextlib.nullcontext(client) if client is not None
                          else cluster.connect(workers, scheduler))
             with connected as c:
@@ -101,21 +96,6 @@ def execute(runs: Sequence[Run], out: str | Path, title: str, *, client: Any = N
         found = report.groups(ordered())
         _write_reports(root, title, ordered(), found)
     return Outcome(ordered(), found, tracker.done, root)
-
-
-def _plot_loader(local: bool, workers: int | None) -> Callable[[int], None]:
-    """``preload(runs_left)``: loads the plot's library (0.4 s of CPU) in the background
-    while the runs go, not after them; on a local cluster only once the last run is
-    going (one worker) or a worker is idle (more): sooner, it would take a core from the
-    runs. On another cluster the cores are the workers' machines': at once."""
-    room = max((workers or os.cpu_count() or 1) - 1, 1) if local else None
-    loading = threading.Thread(target=report.plotting, daemon=True)
-
-    def preload(runs_left: int) -> None:
-        if loading.ident is None and (room is None or runs_left <= room):
-            loading.start()
-
-    return preload
 
 
 def describe(name: str, count: int, duration: float) -> str:

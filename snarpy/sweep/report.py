@@ -109,45 +109,10 @@ def markdown(title: str, found: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def plotting() -> Any:
-    """matplotlib's pyplot, drawing to files. Loading it takes a second or more, so a
-    sweep loads it in the background while its runs go (see ``snarpy.sweep.execute``)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def plot(title: str, rows: Sequence[dict[str, Any]], found: Sequence[dict[str, Any]],
          path: Path) -> None:
     """``sweep.png``: for each metric, every run as a dot and each world x robot's mean
-    with its 95 % interval."""
-    plt = plotting()
+    with its 95 % interval (``snarpy.sweep.picture``)."""
+    from snarpy.sweep import picture
 
-    names = [f"{g['world']}\n{g['robot']}" for g in found]
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(4.2 * len(METRICS), 3.8),
-                             constrained_layout=True)
-    for ax, (key, label) in zip(axes, METRICS, strict=True):
-        for i, g in enumerate(found):
-            values = [float(r[key]) for r in rows if (r["world"], r["robot"]) ==
-                      (g["world"], g["robot"]) and isinstance(r.get(key), int | float)]
-            # spread the dots evenly across the group's slot so equal values stay visible
-            xs = [i - 0.2 + 0.4 * k / max(len(values) - 1, 1) for k in range(len(values))]
-            ax.scatter(xs, values, s=12, color="0.6", zorder=2)
-            figure = g[key]
-            if figure["mean"] is not None:
-                ax.errorbar([i], [figure["mean"]], capsize=6, fmt="o", color="C0", zorder=3,
-                            yerr=[[figure["mean"] - figure["low"]],
-                                  [figure["high"] - figure["mean"]]])
-        ax.set_xticks(range(len(found)), names)
-        ax.set_xlim(-0.6, len(found) - 0.4)
-        ax.set_title(label)
-        ax.grid(axis="y", alpha=0.3)
-        if key == "collisions":  # whole numbers, and none at all should sit low, not mid-plot
-            ax.yaxis.get_major_locator().set_params(integer=True)
-            ax.set_ylim(-0.5, max(ax.get_ylim()[1], 2.5))
-    fig.suptitle(f"{title}: each run (grey) and the mean with its 95 % interval (blue)")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    picture.draw(title, METRICS, rows, found, path)

@@ -172,13 +172,14 @@ def test_the_scene_shows_each_obstacle_in_its_colour_and_old_worlds_as_before():
 
 
 def test_the_trajectory_picture_paints_obstacles_in_their_colours(tmp_path):
-    from matplotlib.image import imread
+    import numpy as np
+    from PIL import Image
 
     spec = load_world("colours")
     path = Trajectory()
     path.record(0.0, spec.start, 0.0, 0.0, False, 0)
     plot_trajectory(tmp_path / "t.png", spec, path, "colours")
-    pixels = (imread(tmp_path / "t.png")[:, :, :3] * 255).round().reshape(-1, 3)
+    pixels = np.asarray(Image.open(tmp_path / "t.png").convert("RGB"), dtype=int).reshape(-1, 3)
     for name in ("red", "green", "blue", "yellow", "purple"):
         rgb = [round(255 * c) for c in colours.PALETTE[name]]
         assert (abs(pixels - rgb).max(axis=1) <= 2).sum() > 50, name

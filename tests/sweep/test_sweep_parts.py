@@ -126,21 +126,38 @@ def test_the_progress_line_says_done_failed_and_time_left():
     assert progress.left_s() == pytest.approx(10, abs=1)
 
 
-def test_the_plot_library_loads_once_a_local_worker_is_idle(monkeypatch):
-    import threading
+def test_the_plot_shows_each_run_and_each_groups_mean_and_interval(tmp_path):
+    from PIL import Image
 
-    from snarpy import sweep
-    from snarpy.sweep import report
+    from snarpy.sweep import picture, report
 
-    loaded = threading.Event()
-    monkeypatch.setattr(report, "plotting", loaded.set)
-    preload = sweep._plot_loader(local=True, workers=3)  # it may load with 2 runs left
-    for left in (16, 3):
-        preload(left)
-        assert not loaded.wait(0.05)
-    preload(2)
-    assert loaded.wait(5)
-    elsewhere = threading.Event()
-    monkeypatch.setattr(report, "plotting", elsewhere.set)
-    sweep._plot_loader(local=False, workers=None)(16)  # on another cluster: at once
-    assert elsewhere.wait(5)
+    rows = [{"world": w, "robot": "pioneer", "seed": s, "ended": "duration",
+             "distance_m": base + s, "collisions": 0, "min_range_m": 0.2 + s / 100}
+            for w, base in (("walls", 70.0), ("corridor", 90.0)) for s in range(4)]
+    found = report.groups(rows)
+    report.plot("avoid sweep: 8 runs", rows, found, tmp_path / "sweep.png")
+    image = Image.open(tmp_path / "sweep.png").convert("RGB")
+    assert image.size == (3 * picture.PANEL[0], picture.TOP + picture.PANEL[1])
+    # in each panel, blue (means and intervals) in the left and right slots and grey dots
+    for n in range(3):
+        for slot in (0, 1):
+            left = n * picture.PANEL[0] + picture.BOX[0]
+            width = picture.PANEL[0] - picture.BOX[0] - picture.BOX[2]
+            x0, x1 = left + width * (slot + 0.1) / 2, left + width * (slot + 0.9) / 2
+            part = image.crop((int(x0), picture.TOP, int(x1), image.height - 50))
+            colours = {c for _, c in part.getcolors(1 << 16)}
+            assert any(_near(c, picture.MEAN) for c in colours), (n, slot)
+            assert any(_near(c, picture.RUN) for c in colours), (n, slot)
+    # the walls group's mean distance (71.5) sits lower than the corridor's (91.5)
+    panel = image.crop((picture.BOX[0], 0, picture.PANEL[0] - picture.BOX[2], image.height))
+    rows_blue = [[y for y in range(panel.height) if _near(panel.getpixel((x, y)),
+                                                          picture.MEAN)]
+                 for x in range(panel.width)]
+    walls = [y for ys in rows_blue[: panel.width // 2] for y in ys]
+    corridor = [y for ys in rows_blue[panel.width // 2:] for y in ys]
+    assert min(walls) > max(corridor)
+
+
+def _near(colour: tuple[int, int, int], hex_colour: str) -> bool:
+    want = tuple(int(hex_colour[i:i + 2], 16) for i in (1, 3, 5))
+    return sum(abs(a - b) for a, b in zip(colour, want, strict=True)) < 30
