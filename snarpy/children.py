@@ -135,7 +135,7 @@ def _fork(body: Callable[[], int], args: list[str], stderr: int) -> Forked:
 
             traceback.print_exc()
         finally:
-            exit_now(status, wait=False)
+            exit_now(status)
     os.close(read)
     return Forked(pid, os.fdopen(write, "wb"), args)
 
@@ -211,17 +211,16 @@ def read_args(stream: TextIO) -> list[str] | None:
     return argv
 
 
-def exit_now(status: int, wait: bool = True) -> None:
+def exit_now(status: int) -> None:
     """End this process with ``status`` once its work is done, without the interpreter's
     teardown (freeing every module and object one by one: 20-30 ms of every run's end,
-    for memory the system takes back at once anyway). Buffered output is flushed and the
-    ``atexit`` functions run first, as on a normal exit; should a thread other than a
-    daemon still be going, the exit is the normal one, which waits for it (unless not
-    ``wait``: a forked child must never return into its parent's code)."""
-    others = [t for t in threading.enumerate()
-              if t is not threading.main_thread() and not t.daemon and t.is_alive()]
-    if others and wait:
-        sys.exit(status)
+    for memory the system takes back at once anyway). The rest is as on a normal exit,
+    in its order: threads other than daemons are waited for, the ``atexit`` functions
+    run, buffered output is flushed. Never returns (so a forked child cannot return into
+    its parent's code)."""
+    for thread in threading.enumerate():
+        if thread is not threading.main_thread() and not thread.daemon:
+            thread.join()
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
