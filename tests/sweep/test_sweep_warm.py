@@ -136,3 +136,26 @@ def test_a_process_forked_warm_has_popens_manners(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout == "to stderr\n"
     assert json.loads(said.read_text()) == ["a", "b"]
+
+
+def test_a_warm_run_killed_is_a_failed_row_saying_so(place, warm, monkeypatch):
+    import threading
+
+    from snarpy.sweep import task
+    from snarpy.sweep import warm as warm_module
+    from snarpy.sweep.plan import Run
+
+    monkeypatch.setattr(warm_module, "_warm", warm)  # the run_one of this worker uses it
+    run = Run("avoid", "walls", "pioneer", 0, 100000.0, str(place.path / "killed"))
+    rows = []
+    worker = threading.Thread(target=lambda: rows.append(task.run_one(run, "killing")))
+    worker.start()
+    assert wait_until(lambda: [pid for pid, (parent, _) in _processes().items()
+                               if parent == warm.proc.pid], timeout=60)
+    launcher = next(pid for pid, (parent, _) in _processes().items()
+                    if parent == warm.proc.pid)
+    assert wait_until(lambda: _going(launcher, place.path / "killed"), timeout=60)
+    os.kill(launcher, signal.SIGKILL)
+    worker.join(timeout=60)
+    assert rows and rows[0]["ended"].endswith("(killed by signal 9)"), rows
+    assert rows[0]["seed"] == 0 and "distance_m" not in rows[0]
