@@ -104,12 +104,22 @@ def _run(args: argparse.Namespace) -> int:
 
     The lower brain's process starts first, before the launcher and the agent load: its
     own loading (pybullet, numpy, the SAL) is the longer, and runs meanwhile on the other
-    core. It is called off if the run never gets that far; a Ctrl-C or SIGTERM from its
-    start on ends the run as one once the run is on does (``main``: one line, 130 or 143).
+    core. It is called off if the run never gets that far (a bad agent or world: checking
+    them needs them loaded); a Ctrl-C or SIGTERM from its start on ends the run as one
+    once the run is on does (``main``: one line, 130 or 143).
     """
     from snarpy.children import EarlyLower
+    from snarpy.options import check_duration, check_out_dir, check_port, check_seed
     from snarpy.signals import Signals
 
+    # what needs nothing loaded is checked before any process starts (Run.checked checks
+    # it again, with the rest); what needs the agent or the world loaded is checked while
+    # B loads, and B, which has then opened and written nothing, is called off
+    check_duration(args.duration)
+    check_seed(args.seed)
+    check_port(args.view_port, "--view-port")
+    if args.out is not None:
+        check_out_dir(args.out)
     with Signals():
         early = (EarlyLower(["snarpy", *args.command_line]) if args.connect is None
                  and not args.view else None)

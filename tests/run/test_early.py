@@ -131,3 +131,16 @@ def test_a_client_opened_ahead_is_the_next_direct_one_and_never_a_window(monkeyp
     with pytest.raises(SnarpyError, match="--gui needs a display"):
         bullet.connect(gui=True)
     assert bullet._ready == [] and not bullet.p.isConnected(physicsClientId=ahead)
+
+
+@pytest.mark.parametrize("bad", [["--duration", "inf"], ["--seed", "-1"],
+                                 ["--out", "/proc/no/such/place"]])
+def test_what_needs_nothing_loaded_is_refused_before_b_starts(tmp_path, monkeypatch, capsys,
+                                                              bad):
+    from snarpy import children, cli
+
+    started = []
+    monkeypatch.setattr(children, "EarlyLower", lambda *a, **k: started.append(a))
+    assert cli.main(["run", "chacha", "--out", str(tmp_path / "o"), *bad]) == 2
+    assert capsys.readouterr().err.startswith(f"snarpy: error: {bad[0]}")
+    assert started == []
