@@ -10,7 +10,9 @@ socket (``zmq_ipc``), where mqI was built with libzmq. The machine is shared and
 so the methods run in short alternating blocks and each block's p50 is divided by the
 raw C p50 of the same cycle; the reported ratio is the median of those. Each side is
 pinned to a CPU of its own (``--no-pin`` to leave placement to the scheduler). Targets
-(issue 2): mqi p50 <= 2.0x raw C, direct p50 <= 1.3x raw C.
+(issue 16): mqi p50 <= 3.5x raw C (a helper's round trip needs six process wake-ups where
+raw C needs two, so about 3x is this design's floor; issue 2 had asked 2.0x), direct p50
+<= 1.3x raw C.
 """
 
 from __future__ import annotations
@@ -190,7 +192,7 @@ def main() -> None:
     result["round_trips_each"] = len(samples["raw_c"])
     result["blocks"] = len(ratios["mqi"])
     result["pinned_cpus"] = list(CPUS) if CPUS else None
-    result["targets"] = {"mqi_ratio_p50": 2.0, "direct_ratio_p50": 1.3}
+    result["targets"] = {"mqi_ratio_p50": 3.5, "direct_ratio_p50": 1.3}
     if args.json:
         print(json.dumps(result))
     else:
