@@ -155,10 +155,14 @@ class DirectBridge(Bridge):
 
     def _drain(self, timeout: float | None = 0) -> None:
         """Take messages until one is in hand; wait up to ``timeout`` for the first."""
-        ipc = self._ipc
+        ipc, rx = self._ipc, self._rx
         while self._hand is None:
+            # not waiting: ask the queue first, for posix_ipc's BusyError costs about 10 µs
+            # (twice the round trip of a message), an mq_getattr a twentieth of that
+            if timeout == 0 and rx.current_messages == 0:
+                return
             try:
-                message, _ = self._rx.receive(timeout)
+                message, _ = rx.receive(timeout)
             except ipc.BusyError:
                 return
             self._take(message)
