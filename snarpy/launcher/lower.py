@@ -92,6 +92,9 @@ class LowerBrain:
         self.stderr.seek(0)
         lines = self.stderr.read().decode(errors="replace").strip().splitlines()
         status = self.proc.poll()
+        if status is not None and status < 0:  # a signal: it had no say
+            how = f"killed by {signal.Signals(-status).name}"
+            return f"{lines[-1].removeprefix('snarpy: error: ')} ({how})" if lines else how
         said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
         return f"{said} (exit status {status})"
 

@@ -113,6 +113,7 @@ def test_the_lower_brain_dying_is_a_clear_error_and_leaves_nothing(clean_after, 
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 2
     assert "lower brain died" in stderr and len(stderr.strip().splitlines()) == 1
+    assert "the lower brain died: killed by SIGKILL" in stderr  # not "exit status -9"
 
 
 def test_the_launcher_dying_at_start_up_takes_the_lower_brain_with_it(clean_after):
