@@ -21,8 +21,9 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 from collections.abc import Callable, Sequence
-from typing import BinaryIO, TextIO
+from typing import Any, BinaryIO, TextIO
 
 from snarpy.signals import STOPPING, held
 
@@ -31,16 +32,19 @@ ARGS_ON_STDIN = "--args-on-stdin"  # python -m snarpy.sim's: the command line co
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
-def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM) -> Callable[[], None]:
+def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM,
+                  sigint: Any = signal.SIG_DFL) -> Callable[[], None]:
     """What a child of ``launcher`` (process B, a foreign higher brain, a sweep's run) does
     before it runs, in the forked child; ``on_parent_death`` is the signal the kernel sends
-    it if ``launcher`` dies first."""
+    it if ``launcher`` dies first. ``sigint``: its SIGINT handler until it runs (a child
+    forked to go on in Python, not to start a program, takes Python's own:
+    ``signal.default_int_handler``, set before a Ctrl-C held back meanwhile arrives)."""
 
     def prepare() -> None:
         # SIGINT means KeyboardInterrupt even when the launcher itself was started with
         # SIGINT ignored (as background jobs are): it is how the launcher asks B to stop
         # and still write its outputs.
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.signal(signal.SIGINT, sigint)
         # The launcher holds them back while it forks (held); the child must not.
         signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING)
         # If the launcher dies before B's bridge has met its own (so B cannot learn of it
@@ -84,8 +88,13 @@ class Forked:
 
     def wait(self, timeout: float | None = None) -> int:
         if timeout is not None and self.poll() is None:
-            with contextlib.suppress(OSError):
+            deadline = time.monotonic() + timeout
+            try:
                 fd = os.pidfd_open(self.pid)
+            except (OSError, AttributeError):  # no pidfds here: look every 10 ms
+                while self.poll() is None and time.monotonic() < deadline:
+                    time.sleep(0.01)
+            else:
                 try:
                     select.select([fd], [], [], timeout)
                 finally:
@@ -123,19 +132,23 @@ def _fork(body: Callable[[], int], args: list[str], stderr: int) -> Forked:
             os.closerange(3, os.sysconf("SC_OPEN_MAX"))
             os.setpgid(0, 0)  # Ctrl-C is the launcher's to pass on, so outputs get written
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            child_preexec(launcher)()
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            child_preexec(launcher, sigint=signal.default_int_handler)()
             atexit._clear()  # the launcher's are the launcher's
             name_process(args)
             status = body()
         except SystemExit as stop:
-            status = stop.code if isinstance(stop.code, int) else 1
+            status = exit_status(stop)
+        except KeyboardInterrupt:  # stopped before it began (held back since the fork)
+            status = 130
         except BaseException:  # noqa: BLE001 - told on its stderr, as a traceback
             import traceback
 
             traceback.print_exc()
         finally:
-            exit_now(status)
+            try:
+                exit_now(status, forked=True)
+            finally:
+                os._exit(status)  # whatever came meanwhile (a Ctrl-C), never return
     os.close(read)
     return Forked(pid, os.fdopen(write, "wb"), args)
 
@@ -164,16 +177,21 @@ class EarlyLower:
         self.sent = False
         # the label (the command it is for) only tells ps, and the tests, whose it is
         command = [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN, *label]
-        with held():  # a Ctrl-C comes once self.proc is known, for close() to stop
-            if warm_lower is not None and threading.active_count() == 1:
-                self.proc: subprocess.Popen | Forked = _fork(warm_lower, command,
-                                                             self.stderr.fileno())
-                return
-            self.proc = subprocess.Popen(
-                command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self.stderr,
-                process_group=0,  # Ctrl-C is the launcher's to pass on, so outputs get written
-                preexec_fn=child_preexec(os.getpid()),
-            )
+        self.proc: subprocess.Popen | Forked | None = None
+        try:
+            with held():  # a Ctrl-C comes once self.proc is known, for close() to stop
+                if warm_lower is not None and threading.active_count() == 1:
+                    self.proc = _fork(warm_lower, command, self.stderr.fileno())
+                else:
+                    self.proc = subprocess.Popen(
+                        command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
+                        stderr=self.stderr,
+                        process_group=0,  # Ctrl-C is the launcher's to pass on
+                        preexec_fn=child_preexec(os.getpid()),
+                    )
+        except BaseException:  # that Ctrl-C (or a failed start): nothing is left of it
+            self.close()
+            raise
 
     def send(self, argv: list[str]) -> None:
         """Give it its command line; it is then the caller's (a ``LowerBrain``)."""
@@ -188,10 +206,12 @@ class EarlyLower:
         """Call it off, unless it was sent its command line (then it is not ours)."""
         if self.sent:
             return
-        if self.proc.poll() is None:
-            self.proc.kill()
-        self.proc.wait()
-        self.proc.stdin.close()
+        if self.proc is not None:
+            if self.proc.poll() is None:
+                self.proc.kill()
+            self.proc.wait()
+            with contextlib.suppress(OSError):  # what it never read: nothing to lose
+                self.proc.stdin.close()
         self.stderr.close()
 
 
@@ -211,16 +231,32 @@ def read_args(stream: TextIO) -> list[str] | None:
     return argv
 
 
-def exit_now(status: int) -> None:
+def exit_status(stop: SystemExit) -> int:
+    """The status ``sys.exit(code)`` would end with: 0 for None, a number as it is, else
+    1, its message told on stderr (as the interpreter does)."""
+    if stop.code is None:
+        return 0
+    if isinstance(stop.code, int):
+        return stop.code
+    print(stop.code, file=sys.stderr)
+    return 1
+
+
+def exit_now(status: int, forked: bool = False) -> None:
     """End this process with ``status`` once its work is done, without the interpreter's
     teardown (freeing every module and object one by one: 20-30 ms of every run's end,
-    for memory the system takes back at once anyway). The rest is as on a normal exit,
-    in its order: threads other than daemons are waited for, the ``atexit`` functions
-    run, buffered output is flushed. Never returns (so a forked child cannot return into
-    its parent's code)."""
-    for thread in threading.enumerate():
-        if thread is not threading.main_thread() and not thread.daemon:
-            thread.join()
+    for memory the system takes back at once anyway): the ``atexit`` functions run and
+    buffered output is flushed first. A thread other than a daemon still going is
+    waited for as a normal exit would (``sys.exit``, which then does the teardown too),
+    or, in a child forked to run Python code (``forked``: it must never return into its
+    parent's code), as the interpreter's shutdown does (``threading._shutdown``)."""
+    others = [t for t in threading.enumerate()
+              if t is not threading.main_thread() and not t.daemon and t.is_alive()]
+    if others and not forked:
+        sys.exit(status)
+    signal.pthread_sigmask(signal.SIG_BLOCK, STOPPING)  # nothing may cut the end short now
+    if others:
+        threading._shutdown()
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:

@@ -389,7 +389,7 @@ ADDERS: list[Adder] = [
 def _builds(sub: argparse._SubParsersAction, command: str) -> bool:
     """Whether to give ``command``'s subparser its options: only the command being run
     needs them, and some cost imports (the simulator, the KL) that would delay a run's
-    start (the lower brain is started only once the launcher has loaded)."""
+    start (the lower brain is started once the command line is parsed)."""
     return getattr(sub, "chosen", None) in (None, command)
 
 

@@ -3,6 +3,7 @@ stops it (what every child of the launcher does before it runs is ``snarpy.child
 
 from __future__ import annotations
 
+import contextlib
 import os
 import select
 import signal
@@ -33,6 +34,13 @@ def _exited(proc: subprocess.Popen, timeout: float) -> None:
         os.close(fd)
 
 
+def _signal_name(number: int) -> str:
+    try:
+        return signal.Signals(number).name
+    except ValueError:  # a real-time signal has no name
+        return f"signal {number}"
+
+
 class LowerBrain:
     """Process B: the PMLc brain in the simulator, started and stopped by the launcher.
 
@@ -61,7 +69,8 @@ class LowerBrain:
             early.send(argv)
             self.proc, self.stderr = early.proc, early.stderr
             if not gated:  # nothing more is to come down its stdin
-                self.proc.stdin.close()
+                with contextlib.suppress(OSError):  # it died: the handshake says why
+                    self.proc.stdin.close()
             return
         self.stderr = tempfile.TemporaryFile()
         fds = () if feed_fd is None else (feed_fd,)
@@ -93,7 +102,7 @@ class LowerBrain:
         lines = self.stderr.read().decode(errors="replace").strip().splitlines()
         status = self.proc.poll()
         if status is not None and status < 0:  # a signal: it had no say
-            how = f"killed by {signal.Signals(-status).name}"
+            how = f"killed by {_signal_name(-status)}"
             return f"{lines[-1].removeprefix('snarpy: error: ')} ({how})" if lines else how
         said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
         return f"{said} (exit status {status})"

@@ -3,7 +3,7 @@
 The picture matplotlib drew before (the obstacles in their colours, the path, its start,
 its end, each collision, metre axes, a title and a legend), drawn with Pillow instead:
 importing matplotlib cost about a second of every run's start-up, Pillow a tenth of that.
-Shapes are drawn at ``_SS`` times the size and scaled down, which smooths their edges.
+Shapes are drawn at ``SS`` times the size and scaled down, which smooths their edges.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from pathlib import Path
 from PIL import Image, ImageDraw, ImageFont
 
 DPI = 100  # pixels per inch of the picture's size
-_SS = 3  # supersampling: shapes drawn at 3x, then averaged down 3 x 3
+SS = 3  # supersampling: shapes drawn at 3x, then averaged down 3 x 3
 _MARGIN = (64, 28, 92, 50)  # left, top, right (the legend), bottom (pixels at 1x)
 PATH, START, END, COLLISION = "#1f5fbf", "#2a9d3a", "#c0392b", "#ff0000"
 EDGE, AXES = "#333333", "#000000"
@@ -27,7 +27,7 @@ Point = tuple[float, float]
 @functools.cache
 def font(points: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     """Pillow's own font at ``points`` (1/72 inch) on this picture, supersampled."""
-    return ImageFont.load_default(size=points * DPI / 72 * _SS)
+    return ImageFont.load_default(size=points * DPI / 72 * SS)
 
 
 def nice_ticks(low: float, high: float, most: int = 9) -> list[float]:
@@ -51,7 +51,7 @@ class Canvas:
 
     def __init__(self, size: tuple[int, int], bounds: tuple[float, float, float, float]) -> None:
         self.size = size
-        self.image = Image.new("RGB", (size[0] * _SS, size[1] * _SS), "white")
+        self.image = Image.new("RGB", (size[0] * SS, size[1] * SS), "white")
         self.draw = ImageDraw.Draw(self.image)
         left, top, right, bottom = _MARGIN
         area_w, area_h = size[0] - left - right, size[1] - top - bottom
@@ -65,24 +65,24 @@ class Canvas:
     def px(self, x: float, y: float) -> Point:
         """Metres to supersampled pixels (y up in the world, down in the image)."""
         xmin, _, _, ymax = self.bounds
-        return ((self.box[0] + (x - xmin) * self.scale) * _SS,
-                (self.box[1] + (ymax - y) * self.scale) * _SS)
+        return ((self.box[0] + (x - xmin) * self.scale) * SS,
+                (self.box[1] + (ymax - y) * self.scale) * SS)
 
     def polygon(self, corners: Sequence[Point], fill: str, width: float = 0.5) -> None:
         self.draw.polygon([self.px(x, y) for x, y in corners], fill=fill, outline=EDGE,
-                          width=max(1, round(width * _SS)))
+                          width=max(1, round(width * SS)))
 
     def line(self, points: Sequence[Point], colour: str, width: float) -> None:
         if len(points) > 1:
             self.draw.line([self.px(x, y) for x, y in points], fill=colour,
-                           width=max(1, round(width * _SS)), joint="curve")
+                           width=max(1, round(width * SS)), joint="curve")
 
     def marker(self, kind: str, at: Point, colour: str, size: float,
                heading: float = 0.0, raw: bool = False) -> None:
         """A dot, a triangle pointing along ``heading`` (degrees) or a cross, ``size``
         pixels across, at metres ``at`` (or at 1x pixels when ``raw``)."""
-        cx, cy = (at[0] * _SS, at[1] * _SS) if raw else self.px(*at)
-        r = size * _SS / 2
+        cx, cy = (at[0] * SS, at[1] * SS) if raw else self.px(*at)
+        r = size * SS / 2
         if kind == "dot":
             self.draw.ellipse((cx - r, cy - r, cx + r, cy + r), fill=colour)
         elif kind == "triangle":
@@ -91,37 +91,37 @@ class Canvas:
                      cy - r * math.sin(a + k * 2 * math.pi / 3)) for k in range(3)]
             self.draw.polygon(tips, fill=colour)
         else:  # a cross
-            w = round(2 * _SS)
+            w = round(2 * SS)
             self.draw.line((cx - r, cy - r, cx + r, cy + r), fill=colour, width=w)
             self.draw.line((cx - r, cy + r, cx + r, cy - r), fill=colour, width=w)
 
     def text(self, at: Point, text: str, size: float, anchor: str = "mm",
              raw: bool = True) -> None:
         """``text`` at 1x pixels ``at`` (or at metres, unless ``raw``)."""
-        xy = (at[0] * _SS, at[1] * _SS) if raw else self.px(*at)
+        xy = (at[0] * SS, at[1] * SS) if raw else self.px(*at)
         self.draw.text(xy, text, fill=AXES, font=font(size), anchor=anchor)
 
     def axes(self, xlabel: str, ylabel: str) -> None:
         """The frame, ticks and tick labels on both axes, and the axis labels."""
         x0, y0, x1, y1 = self.box
-        self.draw.rectangle((x0 * _SS, y0 * _SS, x1 * _SS, y1 * _SS), outline=AXES,
-                            width=_SS)
+        self.draw.rectangle((x0 * SS, y0 * SS, x1 * SS, y1 * SS), outline=AXES,
+                            width=SS)
         xmin, xmax, ymin, ymax = self.bounds
         for value in nice_ticks(xmin, xmax):
-            px = self.px(value, ymin)[0] / _SS
-            self.draw.line((px * _SS, y1 * _SS, px * _SS, (y1 + 4) * _SS), fill=AXES, width=_SS)
+            px = self.px(value, ymin)[0] / SS
+            self.draw.line((px * SS, y1 * SS, px * SS, (y1 + 4) * SS), fill=AXES, width=SS)
             self.text((px, y1 + 6), tick_label(value), 10, "mt")
         for value in nice_ticks(ymin, ymax):
-            py = self.px(xmin, value)[1] / _SS
-            self.draw.line(((x0 - 4) * _SS, py * _SS, x0 * _SS, py * _SS), fill=AXES, width=_SS)
+            py = self.px(xmin, value)[1] / SS
+            self.draw.line(((x0 - 4) * SS, py * SS, x0 * SS, py * SS), fill=AXES, width=SS)
             self.text((x0 - 6, py), tick_label(value), 10, "rm")
         self.text(((x0 + x1) / 2, y1 + 22), xlabel, 9, "mt")
-        turned = Image.new("L", (160 * _SS, 20 * _SS), 0)
-        ImageDraw.Draw(turned).text((80 * _SS, 10 * _SS), ylabel, fill=255, font=font(10),
+        turned = Image.new("L", (160 * SS, 20 * SS), 0)
+        ImageDraw.Draw(turned).text((80 * SS, 10 * SS), ylabel, fill=255, font=font(10),
                                     anchor="mm")
         turned = turned.rotate(90, expand=True)
-        self.image.paste(AXES, (round((x0 - 46) * _SS) - turned.width // 2,
-                                round((y0 + y1) / 2 * _SS) - turned.height // 2), turned)
+        self.image.paste(AXES, (round((x0 - 46) * SS) - turned.width // 2,
+                                round((y0 + y1) / 2 * SS) - turned.height // 2), turned)
 
     def legend(self, entries: Sequence[tuple[str, str, str]]) -> None:
         """(kind, colour, label) rows beside the plot's top right corner; kind "line" or
@@ -129,12 +129,12 @@ class Canvas:
         x, y = self.box[2] + 10, self.box[1] + 8
         for kind, colour, label in entries:
             if kind == "line":
-                self.draw.line((x * _SS, y * _SS, (x + 18) * _SS, y * _SS), fill=colour,
-                               width=round(1.2 * _SS))
+                self.draw.line((x * SS, y * SS, (x + 18) * SS, y * SS), fill=colour,
+                               width=round(1.2 * SS))
             else:
                 self.marker(kind, (x + 9, y), colour, 7, heading=90, raw=True)
             self.text((x + 24, y), label, 7, "lm")
             y += 14
 
     def save(self, path: str | Path) -> None:
-        self.image.reduce(_SS).save(path)  # reduce: a box filter, 20x cheaper than Lanczos
+        self.image.reduce(SS).save(path)  # reduce: a box filter, 20x cheaper than Lanczos

@@ -36,33 +36,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run_from_args(args: argparse.Namespace) -> int:
     """Run the sweep the arguments describe; 0 when every run ended well, 1 when some
     failed (their rows say why)."""
+    from snarpy import sweep
     from snarpy.sweep import warm
 
     if (args.agent is None) == (args.brain is None):
         raise SnarpyError("snarpy sweep needs an AGENT or --brain BRAIN (one of the two)")
     if args.workers is not None and args.workers < 1:
         raise SnarpyError(f"--workers must be at least 1, not {args.workers}")
+    agent = args.brain or args.agent
+    out = Path(args.out or Path("sweeps") / Path(agent).stem)
+    runs = sweep.plan(agent, sweep.parse_names(args.worlds, "--worlds"),
+                      sweep.parse_names(args.robots, "--robots"), sweep.parse_seeds(args.seeds),
+                      args.duration, out, brain=args.brain is not None)  # every name checked
     local = args.scheduler is None
-    if local:  # the runs' warm process loads (on another core) while this one loads Dask
-        warm.warm()
+    if local and any(r.finished() is None for r in runs):
+        warm.warm()  # the runs' warm process loads (on another core) while this loads Dask
     try:
-        return _sweep(args)
+        return _sweep(args, runs, out)
     finally:
         if local:
             warm.close()
 
 
-def _sweep(args: argparse.Namespace) -> int:
+def _sweep(args: argparse.Namespace, runs: list, out: Path) -> int:
     from snarpy import sweep
     from snarpy.sweep import cluster
 
     cluster.distributed()  # fail now, in one line, if Dask is missing
-    agent = args.brain or args.agent
-    name = Path(agent).stem
-    out = Path(args.out or Path("sweeps") / name)
-    runs = sweep.plan(agent, sweep.parse_names(args.worlds, "--worlds"),
-                      sweep.parse_names(args.robots, "--robots"), sweep.parse_seeds(args.seeds),
-                      args.duration, out, brain=args.brain is not None)
+    name = Path(args.brain or args.agent).stem
     title = sweep.describe(name, len(runs), args.duration)
     count = args.workers or os.cpu_count() or 1
     where = (f"the cluster at {args.scheduler}" if args.scheduler

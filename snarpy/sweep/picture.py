@@ -14,9 +14,8 @@ from typing import Any
 
 from PIL import Image, ImageDraw
 
-from snarpy.sim.picture import font, nice_ticks, tick_label
+from snarpy.sim.picture import SS, font, nice_ticks, tick_label  # font(): sized for SS
 
-SS = 3  # supersampling: drawn at 3x, averaged down
 PANEL = (462, 390)  # one figure's panel, in pixels at 1x
 TOP = 28  # the picture's title above the panels
 BOX = (58, 30, 12, 50)  # the plot box's margins in its panel: left, top, right, bottom
@@ -48,7 +47,8 @@ class _Panel:
 
     def at(self, slot: float, value: float) -> tuple[float, float]:
         """Supersampled pixels of (slot, value)."""
-        x = self.x0 + (slot + 0.6) / self.slots * (self.x1 - self.x0)
+        # slots -0.6 .. n - 0.4 across the box, as the matplotlib picture had them
+        x = self.x0 + (slot + 0.6) / (self.slots + 0.2) * (self.x1 - self.x0)
         y = self.y1 - (value - self.low) / (self.high - self.low) * (self.y1 - self.y0)
         return x * SS, y * SS
 

@@ -23,10 +23,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import select
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
+import time
 
 from snarpy.children import child_preexec
 
@@ -43,8 +46,9 @@ class WarmRun:
         self.returncode = status
         self._ended.set()
 
-    def wait(self, timeout: float | None = None) -> int | None:
-        self._ended.wait(timeout)
+    def wait(self, timeout: float | None = None) -> int:
+        if not self._ended.wait(timeout):
+            raise subprocess.TimeoutExpired(f"snarpy run (pid {self.pid})", timeout)
         return self.returncode
 
     def poll(self) -> int | None:
@@ -64,10 +68,12 @@ class Warm:
         self._runs: dict[int, WarmRun] = {}
         self._started: list[WarmRun] = []
         self._replied = threading.Condition(self._lock)
+        self.stderr = tempfile.TemporaryFile()  # why it died, should it
+        # no pool of BLAS threads in a process that forks (unless the user chose one)
+        env = {"OPENBLAS_NUM_THREADS": "1", **os.environ}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "snarpy.sweep.warm_process"], stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
-            env={**os.environ, "OPENBLAS_NUM_THREADS": "1"},  # no pool of threads to fork
+            stdout=subprocess.PIPE, stderr=self.stderr, env=env,
             preexec_fn=child_preexec(os.getpid()))
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
@@ -83,11 +89,17 @@ class Warm:
                 self.proc.stdin.write(request.encode() + b"\n")
                 self.proc.stdin.flush()
             except (OSError, ValueError):
-                raise OSError("the sweep's warm process is gone") from None
+                raise OSError(self.gone()) from None
             while not self._started:
                 if not self._replied.wait(timeout=1.0) and not self.alive():
-                    raise OSError("the sweep's warm process is gone")
+                    raise OSError(self.gone())
             return self._started.pop(0)
+
+    def gone(self) -> str:
+        """Why it cannot start runs: it is gone, in its own last words."""
+        self.stderr.seek(0)
+        lines = self.stderr.read().decode(errors="replace").strip().splitlines()
+        return "the sweep's warm process is gone" + (f": {lines[-1]}" if lines else "")
 
     def _read(self) -> None:
         for line in self.proc.stdout:
@@ -102,14 +114,20 @@ class Warm:
                     run = self._runs.pop(int(words[1]), None)
                     if run is not None:
                         run._end(int(words[2]))
-        with self._lock:  # it is gone: so are its runs (they were sent SIGINT)
-            for run in self._runs.values():
-                run._end(-signal.SIGINT)
-            self._runs.clear()
+        with self._lock:  # it is gone: its runs were sent SIGINT, and end as on a Ctrl-C
+            left, self._runs = list(self._runs.values()), {}
             self._replied.notify_all()
+        for run in left:  # (not its children: they are told only when each is gone)
+            _gone(run.pid)
+            run._end(-signal.SIGINT)
 
     def close(self) -> None:
-        """End it (its runs, if any still go, are sent SIGINT) and wait for it."""
+        """End it (its runs, if any still go, are sent SIGINT) and wait for it; one with
+        no run (still loading, say) has nothing to lose, and is killed."""
+        with self._lock:
+            idle = not self._runs and not self._started
+        if idle:
+            self.proc.kill()
         with contextlib.suppress(OSError, ValueError):
             self.proc.stdin.close()
         try:
@@ -118,6 +136,26 @@ class Warm:
             self.proc.kill()
             self.proc.wait()
         self._reader.join(timeout=5)
+        self.stderr.close()
+
+
+def _gone(pid: int, timeout: float = 60.0) -> None:
+    """Wait up to ``timeout`` s for process ``pid`` (not a child of ours) to be gone."""
+    try:
+        fd = os.pidfd_open(pid)
+    except (OSError, AttributeError):  # gone already, or no pidfds here: look
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                return
+            time.sleep(0.05)
+        return
+    try:
+        select.select([fd], [], [], timeout)
+    finally:
+        os.close(fd)
 
 
 _warm: Warm | None = None

@@ -30,10 +30,13 @@ def _child(request: dict[str, Any], zygote: int) -> None:
         os.dup2(null, 1)
         os.dup2(err, 2)
         os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-        for sig in (signal.SIGTERM, signal.SIGCHLD, signal.SIGPIPE):
+        # as a fresh Python has them (SIGPIPE stays ignored, as Python starts with it);
+        # SIGINT, held back since before the fork (serve), has Python's handler: it comes
+        # as KeyboardInterrupt once child_preexec lets it
+        for sig in (signal.SIGTERM, signal.SIGCHLD):
             signal.signal(sig, signal.SIG_DFL)
-        child_preexec(zygote, on_parent_death=signal.SIGINT)()
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        child_preexec(zygote, on_parent_death=signal.SIGINT,
+                      sigint=signal.default_int_handler)()
         os.chdir(request["cwd"])
         from snarpy import children, cli
 
@@ -41,15 +44,23 @@ def _child(request: dict[str, Any], zygote: int) -> None:
         children.name_process([sys.executable, "-m", "snarpy", *request["argv"]])
         status = cli.main(request["argv"])
     except SystemExit as stop:
-        status = stop.code if isinstance(stop.code, int) else 1
+        from snarpy.children import exit_status
+
+        status = exit_status(stop)
+    except KeyboardInterrupt:  # stopped before it began: as snarpy run says it
+        print("snarpy: interrupted", file=sys.stderr)
+        status = 130
     except BaseException:  # noqa: BLE001 - whatever it was, it is this run's, told
         import traceback
 
         traceback.print_exc()
     finally:
-        from snarpy.children import exit_now
+        try:
+            from snarpy.children import exit_now
 
-        exit_now(status)
+            exit_now(status, forked=True)
+        finally:
+            os._exit(status)  # whatever came meanwhile (a Ctrl-C), never return
 
 
 def _lower_here() -> int:
@@ -64,7 +75,11 @@ def serve() -> None:
     """Load, then fork a run for each request on stdin until stdin ends."""
     import importlib
 
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a Ctrl-C is the sweep's to pass on
+    # A Ctrl-C is the sweep's to pass on: SIGINT is held back here, for good. Not ignored:
+    # each run inherits the hold and Python's handler, and one sent to a run before it is
+    # ready (before its fork returns, even) is then not lost but comes once it is.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     for name in PRELOAD:
         importlib.import_module(name)
     with contextlib.suppress(ImportError):
@@ -76,7 +91,9 @@ def serve() -> None:
     selector.register(0, selectors.EVENT_READ)
     pending, children = b"", {}
     while True:
-        for key, _ in selector.select():
+        # a run with no pidfd to wake us (an old kernel) is looked for every 50 ms
+        polling = any(key < 0 for key in children)
+        for key, _ in selector.select(0.05 if polling else None):
             if key.fd == 0:
                 chunk = os.read(0, 65536)
                 if not chunk:
@@ -84,19 +101,47 @@ def serve() -> None:
                 pending += chunk
                 while b"\n" in pending:
                     line, pending = pending.split(b"\n", 1)
-                    zygote = os.getpid()
-                    pid = os.fork()
-                    if pid == 0:
-                        _child(json.loads(line), zygote)
-                    fd = os.pidfd_open(pid)
-                    children[fd] = pid
-                    selector.register(fd, selectors.EVENT_READ)
-                    os.write(1, f"started {pid}\n".encode())
+                    _start(json.loads(line), selector, children)
             else:
-                pid = children.pop(key.fd)
-                selector.unregister(key.fd)
-                os.close(key.fd)
-                _, status = os.waitpid(pid, 0)
+                _reap(children.pop(key.fd), key.fd, selector)
+        if polling:
+            _reap_without_pidfds(children)
+
+
+_PIDFDS = hasattr(os, "pidfd_open")
+
+
+def _start(request: dict[str, Any], selector: selectors.BaseSelector,
+           children: dict[int, int]) -> None:
+    """Fork the run ``request`` asks for; tell the worker its pid."""
+    zygote = os.getpid()
+    pid = os.fork()
+    if pid == 0:
+        _child(request, zygote)
+    key = -pid  # no pidfd: polled
+    if _PIDFDS:
+        with contextlib.suppress(OSError):
+            key = os.pidfd_open(pid)
+            selector.register(key, selectors.EVENT_READ)
+    children[key] = pid
+    os.write(1, f"started {pid}\n".encode())
+
+
+def _reap(pid: int, key: int, selector: selectors.BaseSelector) -> None:
+    """A run has ended (its pidfd ``key`` says so): collect it, tell the worker how."""
+    selector.unregister(key)
+    os.close(key)
+    _, status = os.waitpid(pid, 0)
+    os.write(1, f"exit {pid} {os.waitstatus_to_exitcode(status)}\n".encode())
+
+
+def _reap_without_pidfds(children: dict[int, int]) -> None:
+    """Runs with no pidfd to wake us (keys below 0): collect those that have ended."""
+    for key, pid in list(children.items()):
+        if key < 0:
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                del children[key]
                 os.write(1, f"exit {pid} {os.waitstatus_to_exitcode(status)}\n".encode())
 
 

@@ -40,6 +40,19 @@ def warm(place, monkeypatch):
     here.close()
 
 
+def _ended(pid: int) -> bool:
+    """Gone, or a zombie its new parent has yet to collect."""
+    try:
+        return open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[0] in "ZX"
+    except OSError:
+        return True
+
+
+def _status(pid: int) -> dict[str, str]:
+    lines = open(f"/proc/{pid}/status").read().splitlines()
+    return dict(line.split(":\t", 1) for line in lines if ":\t" in line)
+
+
 def _long_run(place, warm, name: str):
     out = place.path / name
     run = warm.start(["run", "avoid", "--duration", "100000", "--out", str(out)],
@@ -69,8 +82,12 @@ def test_a_warm_run_is_named_as_its_command_and_its_b_is_forked_from_it(place, w
         assert cmd.startswith(f"{sys.executable} -m snarpy run avoid --duration 100000 ")
         # B was forked, not started afresh: its command line is a title (one string),
         # not the NUL-separated words a program started with them has
-        raw = open(f"/proc/{_b_of(run.pid, out)[0]}/cmdline", "rb").read().rstrip(b"\0")
+        b = _b_of(run.pid, out)[0]
+        raw = open(f"/proc/{b}/cmdline", "rb").read().rstrip(b"\0")
         assert b" -m snarpy.sim --args-on-stdin snarpy run " in raw and b"\0" not in raw
+        for pid in (run.pid, b):  # as a fresh Python has it: SIGPIPE ignored, an EPIPE
+            ignored = int(_status(pid)["SigIgn"], 16)  # raised where it is written
+            assert ignored & (1 << (signal.SIGPIPE - 1)), pid
     finally:
         run.send_signal(signal.SIGINT)  # as stop_runs does on Ctrl-C
     assert run.wait(timeout=60) == 130
@@ -97,7 +114,8 @@ def test_a_warm_process_killed_ends_its_runs_cleanly_and_leaves_nothing(place, w
     out, run = _long_run(place, warm, "orphaned")
     assert wait_until(lambda: _going(run.pid, out), timeout=60)
     os.kill(warm.proc.pid, signal.SIGKILL)
-    assert run.wait(timeout=60) is not None  # told it is gone, not left waiting
+    assert run.wait(timeout=60) is not None  # told it is gone, not left waiting ...
+    assert _ended(run.pid)  # ... once it is
     # the kernel sent the run SIGINT (its parent died): it ended as on a Ctrl-C
     assert wait_until(lambda: (out / "summary.json").exists(), timeout=60)
     assert wait_until(lambda: json.loads((out / "summary.json").read_text()).get("ended")
@@ -159,3 +177,22 @@ def test_a_warm_run_killed_is_a_failed_row_saying_so(place, warm, monkeypatch):
     worker.join(timeout=60)
     assert rows and rows[0]["ended"].endswith("(killed by signal 9)"), rows
     assert rows[0]["seed"] == 0 and "distance_m" not in rows[0]
+
+
+def test_a_ctrl_c_sent_as_a_run_starts_is_not_lost(place, warm):
+    """stop_runs may send SIGINT the moment a run is forked, before it has set itself
+    up: it comes once the run is ready, and the run ends, interrupted."""
+    out = place.path / "at-once"
+    stderr = place.path / "at-once.stderr"
+    run = warm.start(["run", "avoid", "--duration", "100000", "--out", str(out)], str(stderr))
+    run.send_signal(signal.SIGINT)
+    assert run.wait(timeout=60) == 130, stderr.read_text()
+    assert "Traceback" not in stderr.read_text()
+
+
+def test_exit_status_is_that_of_sys_exit(capsys):
+    from snarpy.children import exit_status
+
+    assert [exit_status(SystemExit(c)) for c in (None, 0, 3)] == [0, 0, 3]
+    assert exit_status(SystemExit("no such world")) == 1
+    assert capsys.readouterr().err == "no such world\n"
