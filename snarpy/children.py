@@ -23,7 +23,7 @@ import tempfile
 import threading
 import time
 from collections.abc import Callable, Sequence
-from typing import Any, BinaryIO, TextIO
+from typing import Any, BinaryIO, NoReturn, TextIO
 
 from snarpy.signals import STOPPING, held
 
@@ -123,34 +123,50 @@ def _fork(body: Callable[[], int], args: list[str], stderr: int) -> Forked:
             stream.flush()  # or the child writes our buffered output again
     pid = os.fork()
     if pid == 0:
-        status = 1
-        try:
-            null = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(read, 0)
-            os.dup2(null, 1)
-            os.dup2(stderr, 2)
-            os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-            os.setpgid(0, 0)  # Ctrl-C is the launcher's to pass on, so outputs get written
-            signal.signal(signal.SIGTERM, signal.SIG_DFL)
-            child_preexec(launcher, sigint=signal.default_int_handler)()
-            atexit._clear()  # the launcher's are the launcher's
-            name_process(args)
-            status = body()
-        except SystemExit as stop:
-            status = exit_status(stop)
-        except KeyboardInterrupt:  # stopped before it began (held back since the fork)
-            status = 130
-        except BaseException:  # noqa: BLE001 - told on its stderr, as a traceback
-            import traceback
-
-            traceback.print_exc()
-        finally:
-            try:
-                exit_now(status, forked=True)
-            finally:
-                os._exit(status)  # whatever came meanwhile (a Ctrl-C), never return
+        live_out(lambda: _become_b(body, read, stderr, launcher, args))
     os.close(read)
     return Forked(pid, os.fdopen(write, "wb"), args)
+
+
+def _become_b(body: Callable[[], int], read: int, stderr: int, launcher: int,
+              args: list[str]) -> int:
+    """In ``_fork``'s child: its files and signals as ``child_preexec`` would have them,
+    then ``body``."""
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(read, 0)
+    os.dup2(null, 1)
+    os.dup2(stderr, 2)
+    os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+    os.setpgid(0, 0)  # Ctrl-C is the launcher's to pass on, so outputs get written
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    child_preexec(launcher, sigint=signal.default_int_handler)()
+    atexit._clear()  # the launcher's are the launcher's
+    name_process(args)
+    return body()
+
+
+def live_out(body: Callable[[], int]) -> NoReturn:
+    """In a child forked to go on in Python: run ``body`` (its setting up too), then end
+    the child with its status, never returning into the parent's code. ``SystemExit``
+    ends it as ``sys.exit`` would; a Ctrl-C held back since the fork with 130 and the
+    line ``snarpy run`` says for one; anything else with 1 and its traceback told."""
+    status = 1
+    try:
+        status = body()
+    except SystemExit as stop:
+        status = exit_status(stop)
+    except KeyboardInterrupt:  # stopped before it began
+        print("snarpy: interrupted", file=sys.stderr)
+        status = 130
+    except BaseException:  # noqa: BLE001 - whatever it was, it is told
+        import traceback
+
+        traceback.print_exc()
+    finally:
+        try:
+            exit_now(status, forked=True)
+        finally:
+            os._exit(status)  # whatever came meanwhile (a Ctrl-C), never return
 
 
 def name_process(argv: Sequence[str]) -> None:

@@ -12,55 +12,34 @@ import signal
 import sys
 from typing import Any
 
-from snarpy.children import child_preexec
+from snarpy.children import child_preexec, live_out
 
 # What a run imports, whatever it runs: the launcher's side, then process B's.
 PRELOAD = ("snarpy.cli", "snarpy.launcher", "snarpy.agents", "snarpy.kl", "snarpy.pml.pmla",
            "snarpy.pml.pmlb", "snarpy.view.watch", "snarpy.sim.command")
 
 
-def _child(request: dict[str, Any], zygote: int) -> None:
-    """In a forked child: become the run ``request`` asks for, then exit."""
-    status = 1
-    try:
-        os.setpgid(0, 0)  # Ctrl-C at a terminal is the sweep's, which passes it on
-        err = os.open(request["stderr"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
-        null = os.open(os.devnull, os.O_RDWR)
-        os.dup2(null, 0)
-        os.dup2(null, 1)
-        os.dup2(err, 2)
-        os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-        # as a fresh Python has them (SIGPIPE stays ignored, as Python starts with it);
-        # SIGINT, held back since before the fork (serve), has Python's handler: it comes
-        # as KeyboardInterrupt once child_preexec lets it
-        for sig in (signal.SIGTERM, signal.SIGCHLD):
-            signal.signal(sig, signal.SIG_DFL)
-        child_preexec(zygote, on_parent_death=signal.SIGINT,
-                      sigint=signal.default_int_handler)()
-        os.chdir(request["cwd"])
-        from snarpy import children, cli
+def _become_run(request: dict[str, Any], zygote: int) -> int:
+    """In a forked child: become the run ``request`` asks for; its exit status."""
+    os.setpgid(0, 0)  # Ctrl-C at a terminal is the sweep's, which passes it on
+    err = os.open(request["stderr"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
+    null = os.open(os.devnull, os.O_RDWR)
+    os.dup2(null, 0)
+    os.dup2(null, 1)
+    os.dup2(err, 2)
+    os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+    # as a fresh Python has them (SIGPIPE stays ignored, as Python starts with it);
+    # SIGINT, held back since before the fork (serve), has Python's handler: it comes
+    # as KeyboardInterrupt once child_preexec lets it
+    for sig in (signal.SIGTERM, signal.SIGCHLD):
+        signal.signal(sig, signal.SIG_DFL)
+    child_preexec(zygote, on_parent_death=signal.SIGINT, sigint=signal.default_int_handler)()
+    os.chdir(request["cwd"])
+    from snarpy import children, cli
 
-        children.warm_lower = _lower_here
-        children.name_process([sys.executable, "-m", "snarpy", *request["argv"]])
-        status = cli.main(request["argv"])
-    except SystemExit as stop:
-        from snarpy.children import exit_status
-
-        status = exit_status(stop)
-    except KeyboardInterrupt:  # stopped before it began: as snarpy run says it
-        print("snarpy: interrupted", file=sys.stderr)
-        status = 130
-    except BaseException:  # noqa: BLE001 - whatever it was, it is this run's, told
-        import traceback
-
-        traceback.print_exc()
-    finally:
-        try:
-            from snarpy.children import exit_now
-
-            exit_now(status, forked=True)
-        finally:
-            os._exit(status)  # whatever came meanwhile (a Ctrl-C), never return
+    children.warm_lower = _lower_here
+    children.name_process([sys.executable, "-m", "snarpy", *request["argv"]])
+    return cli.main(request["argv"])
 
 
 def _lower_here() -> int:
@@ -117,7 +96,7 @@ def _start(request: dict[str, Any], selector: selectors.BaseSelector,
     zygote = os.getpid()
     pid = os.fork()
     if pid == 0:
-        _child(request, zygote)
+        live_out(lambda: _become_run(request, zygote))
     key = -pid  # no pidfd: polled
     if _PIDFDS:
         with contextlib.suppress(OSError):
