@@ -65,6 +65,23 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM,
 warm_lower: Callable[[], int] | None = None
 
 
+def until_gone(pid: int, timeout: float, running: Callable[[], bool]) -> None:
+    """Wait up to ``timeout`` s for process ``pid`` (a child or not) to end, woken as it
+    does, by a pidfd; where there are none (old kernels), asking ``running()`` every
+    10 ms."""
+    try:
+        fd = os.pidfd_open(pid)
+    except (OSError, AttributeError):  # gone already (then running() says so), or no pidfds
+        deadline = time.monotonic() + timeout
+        while running() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return
+    try:
+        select.select([fd], [], [], timeout)
+    finally:
+        os.close(fd)
+
+
 class Forked:
     """A child forked without a new program (``EarlyLower`` in a warm process): what of
     ``subprocess.Popen`` the launcher uses of process B."""
@@ -88,17 +105,7 @@ class Forked:
 
     def wait(self, timeout: float | None = None) -> int:
         if timeout is not None and self.poll() is None:
-            deadline = time.monotonic() + timeout
-            try:
-                fd = os.pidfd_open(self.pid)
-            except (OSError, AttributeError):  # no pidfds here: look every 10 ms
-                while self.poll() is None and time.monotonic() < deadline:
-                    time.sleep(0.01)
-            else:
-                try:
-                    select.select([fd], [], [], timeout)
-                finally:
-                    os.close(fd)
+            until_gone(self.pid, timeout, lambda: self.poll() is None)
             if self.poll() is None:
                 raise subprocess.TimeoutExpired(self.args, timeout)
         return self._reap(0)
@@ -130,19 +137,31 @@ def _fork(body: Callable[[], int], args: list[str], stderr: int) -> Forked:
 
 def _become_b(body: Callable[[], int], read: int, stderr: int, launcher: int,
               args: list[str]) -> int:
-    """In ``_fork``'s child: its files and signals as ``child_preexec`` would have them,
-    then ``body``."""
-    null = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(read, 0)
-    os.dup2(null, 1)
-    os.dup2(stderr, 2)
-    os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-    os.setpgid(0, 0)  # Ctrl-C is the launcher's to pass on, so outputs get written
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    child_preexec(launcher, sigint=signal.default_int_handler)()
+    """In ``_fork``'s child: settled as B, then ``body``."""
+    settle(read, stderr, launcher)
     atexit._clear()  # the launcher's are the launcher's
     name_process(args)
     return body()
+
+
+def settle(stdin: int | None, stderr: int, parent: int,
+           on_parent_death: int = signal.SIGTERM) -> None:
+    """Make a child forked to go on in Python (B forked warm, a sweep's run) what a
+    program its parent started would be: its stdin from ``stdin`` (None: nothing), its
+    stdout to nothing and its stderr to ``stderr``, no other file of its parent's, a
+    process group of its own (a Ctrl-C at a terminal is the parent's to pass on); SIGTERM
+    and SIGCHLD as a fresh Python has them (SIGPIPE stays ignored, as Python starts with
+    it); then as ``child_preexec`` makes a child, with Python's SIGINT handler, so that a
+    Ctrl-C held back since the fork comes as KeyboardInterrupt."""
+    null = os.open(os.devnull, os.O_RDWR)
+    os.dup2(null if stdin is None else stdin, 0)
+    os.dup2(null, 1)
+    os.dup2(stderr, 2)
+    os.closerange(3, os.sysconf("SC_OPEN_MAX"))
+    os.setpgid(0, 0)
+    for sig in (signal.SIGTERM, signal.SIGCHLD):
+        signal.signal(sig, signal.SIG_DFL)
+    child_preexec(parent, on_parent_death, sigint=signal.default_int_handler)()
 
 
 def live_out(body: Callable[[], int]) -> NoReturn:

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import contextlib
 import os
-import select
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 
-from snarpy.children import EarlyLower, child_preexec
+from snarpy.children import EarlyLower, child_preexec, until_gone
 
 START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
 END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
@@ -22,16 +21,8 @@ def _exited(proc: subprocess.Popen, timeout: float) -> None:
     """Wait up to ``timeout`` s for ``proc`` to exit, woken as it does (by a pidfd):
     ``Popen.wait`` with a timeout polls, and sleeps up to 50 ms past the exit, which
     every run's end paid while the lower brain wrote its outputs."""
-    if proc.poll() is not None or not hasattr(os, "pidfd_open"):
-        return
-    try:
-        fd = os.pidfd_open(proc.pid)
-    except OSError:
-        return
-    try:
-        select.select([fd], [], [], timeout)
-    finally:
-        os.close(fd)
+    if proc.poll() is None:
+        until_gone(proc.pid, timeout, lambda: proc.poll() is None)
 
 
 def _signal_name(number: int) -> str:

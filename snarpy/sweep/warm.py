@@ -23,15 +23,13 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import select
 import signal
 import subprocess
 import sys
 import tempfile
 import threading
-import time
 
-from snarpy.children import child_preexec
+from snarpy.children import child_preexec, until_gone
 
 
 class WarmRun:
@@ -141,21 +139,17 @@ class Warm:
 
 def _gone(pid: int, timeout: float = 60.0) -> None:
     """Wait up to ``timeout`` s for process ``pid`` (not a child of ours) to be gone."""
+    until_gone(pid, timeout, lambda: _exists(pid))
+
+
+def _exists(pid: int) -> bool:
     try:
-        fd = os.pidfd_open(pid)
-    except (OSError, AttributeError):  # gone already, or no pidfds here: look
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            try:
-                os.kill(pid, 0)
-            except ProcessLookupError:
-                return
-            time.sleep(0.05)
-        return
-    try:
-        select.select([fd], [], [], timeout)
-    finally:
-        os.close(fd)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's, by now: ours is gone
+        return False
+    return True
 
 
 _warm: Warm | None = None

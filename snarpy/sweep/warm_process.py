@@ -12,7 +12,7 @@ import signal
 import sys
 from typing import Any
 
-from snarpy.children import child_preexec, live_out
+from snarpy.children import live_out, settle
 
 # What a run imports, whatever it runs: the launcher's side, then process B's.
 PRELOAD = ("snarpy.cli", "snarpy.launcher", "snarpy.agents", "snarpy.kl", "snarpy.pml.pmla",
@@ -20,20 +20,10 @@ PRELOAD = ("snarpy.cli", "snarpy.launcher", "snarpy.agents", "snarpy.kl", "snarp
 
 
 def _become_run(request: dict[str, Any], zygote: int) -> int:
-    """In a forked child: become the run ``request`` asks for; its exit status."""
-    os.setpgid(0, 0)  # Ctrl-C at a terminal is the sweep's, which passes it on
+    """In a forked child: become the run ``request`` asks for; its exit status. SIGINT,
+    held back since before the fork (``serve``), comes once the child is settled."""
     err = os.open(request["stderr"], os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
-    null = os.open(os.devnull, os.O_RDWR)
-    os.dup2(null, 0)
-    os.dup2(null, 1)
-    os.dup2(err, 2)
-    os.closerange(3, os.sysconf("SC_OPEN_MAX"))
-    # as a fresh Python has them (SIGPIPE stays ignored, as Python starts with it);
-    # SIGINT, held back since before the fork (serve), has Python's handler: it comes
-    # as KeyboardInterrupt once child_preexec lets it
-    for sig in (signal.SIGTERM, signal.SIGCHLD):
-        signal.signal(sig, signal.SIG_DFL)
-    child_preexec(zygote, on_parent_death=signal.SIGINT, sigint=signal.default_int_handler)()
+    settle(None, err, zygote, on_parent_death=signal.SIGINT)
     os.chdir(request["cwd"])
     from snarpy import children, cli
 
