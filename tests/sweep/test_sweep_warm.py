@@ -196,3 +196,18 @@ def test_exit_status_is_that_of_sys_exit(capsys):
     assert [exit_status(SystemExit(c)) for c in (None, 0, 3)] == [0, 0, 3]
     assert exit_status(SystemExit("no such world")) == 1
     assert capsys.readouterr().err == "no such world\n"
+
+
+def test_a_warm_process_gone_before_a_run_is_a_failed_row_saying_so(place, warm, monkeypatch):
+    from snarpy.sweep import task
+    from snarpy.sweep import warm as warm_module
+    from snarpy.sweep.plan import Run
+
+    warm.proc.kill()
+    warm.proc.wait()
+    with pytest.raises(OSError, match="^the sweep's warm process is gone"):
+        warm.start(["run", "avoid", "--out", str(place.path / "never")], os.devnull)
+    monkeypatch.setattr(warm_module, "warm", lambda: warm)  # what run_one would use
+    row = task.run_one(Run("avoid", "walls", "pioneer", 0, 5.0, str(place.path / "never")))
+    assert row["ended"].startswith("failed: the sweep's warm process is gone")
+    assert not (place.path / "never" / "summary.json").exists()
