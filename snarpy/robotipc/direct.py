@@ -29,6 +29,9 @@ from snarpy.robotipc.bridge import (
 )
 from snarpy.robotipc.queues import claim, open_queue, release, unlink_queues
 
+_monotonic = time.monotonic
+assert ENCODING == ("utf-8", "surrogatepass")  # written out in the two fast paths
+
 
 def _process_start(pid: int) -> int:
     """A process's start time in clock ticks since boot; 0 if it is gone or a zombie."""
@@ -77,7 +80,10 @@ class DirectBridge(Bridge):
             finally:
                 os.umask(old_umask)
             self._room = self._tx.max_message_size - HEADER
+            self._tx_send, self._rx_receive = self._tx.send, self._rx.receive
             self._peer_nonce: bytes | None = None
+            self._peer_last = b"-"  # how the peer's last (or only) chunk begins, once known
+            self._last_frame = b"D" + self._nonce  # how ours begins
             self._peer: tuple[int, int] | None = None
             self._peer_gone: str | None = None
             self._last_check = 0.0
@@ -132,6 +138,7 @@ class DirectBridge(Bridge):
                 self._peer = previous
                 return
             self._peer_nonce, self._peer_gone = nonce, None
+            self._peer_last = b"D" + nonce
             self._partial.clear()
             self._dropping = False
         elif kind == b"B":
@@ -199,6 +206,21 @@ class DirectBridge(Bridge):
             raise RobotIPCError("robotipc: this bridge has been shut down")
 
     def send(self, message: str) -> None:
+        # the common case in one go: a short text, hello sent, the peer known and alive, its
+        # liveness checked within the tick; anything else takes the general way below
+        if type(message) is str and self._hello is None and not self._closed:
+            if _monotonic() - self._last_check >= TICK_S:
+                self._check_peer(_monotonic())
+            data = message.encode("utf-8", "surrogatepass")
+            if self._peer_gone is None and len(data) <= self._room:
+                try:
+                    self._tx_send(self._last_frame + data, TICK_S)
+                    return
+                except self._ipc.BusyError:  # the queue is full: wait as below
+                    pass
+        self._send(message)
+
+    def _send(self, message: str) -> None:
         self._live()
         data = encode_message(message)
         if self._hello is not None:
@@ -234,6 +256,21 @@ class DirectBridge(Bridge):
             self._drain(TICK_S if deadline is None else min(TICK_S, deadline - now))
 
     def receive(self, timeout: float | None = None) -> str:
+        # the common case: a wait for ever with nothing in hand; one blocking receive, and
+        # if a tick passes first (or it was not a whole message), the general way below
+        if (timeout is None and self._hand is None and not self._partial and not self._dropping
+                and self._hello is None and self._peer_gone is None and not self._closed):
+            try:
+                message = self._rx_receive(TICK_S)[0]
+            except self._ipc.BusyError:
+                pass
+            else:
+                if message.startswith(self._peer_last):  # a whole message from the peer
+                    return message[HEADER:].decode("utf-8", "surrogatepass")
+                self._take(message)
+                if self._hand is not None:
+                    data, self._hand = self._hand, None
+                    return data.decode(*ENCODING)
         if not self._wait(check_timeout(timeout), whole=True):
             raise ReceiveTimeout(f"robotipc: no message within {timeout} s")
         data, self._hand = self._hand, None
