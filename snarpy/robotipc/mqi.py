@@ -17,6 +17,7 @@ from snarpy.resources import mqi_path
 from snarpy.robotipc.bridge import (
     DEFAULT_PREFIX,
     ENCODING,
+    MAX_MESSAGE,
     BackendUnavailable,
     Bridge,
     Link,
@@ -32,6 +33,8 @@ from snarpy.robotipc.queues import claim, release, unlink_queues
 
 _USE_DIRECT = "use the direct back end (backend='direct'; --backend direct)"
 MAX_WAIT_MS = 10**15  # the longest wait mqI takes (mqi/helper.h): for ever, in practice
+_OK = ("OK", "")
+_read = os.read
 MAX_OWED = 64  # posted SENDs whose replies may wait unread (a few bytes each)
 
 
@@ -40,8 +43,11 @@ def _ms(seconds: float | None) -> int:
     return MAX_WAIT_MS if seconds is None else min(round(seconds * 1000), MAX_WAIT_MS)
 
 
+_RECEIVE = b"RECEIVE\n"
+
+
 def _receive_request(wait: float | None) -> bytes:
-    return b"RECEIVE\n" if wait is None else b"RECEIVE %d\n" % _ms(wait)
+    return _RECEIVE if wait is None else b"RECEIVE %d\n" % _ms(wait)
 
 
 def _stop_helper(proc: subprocess.Popen, names: tuple[str, ...]) -> None:
@@ -174,6 +180,16 @@ class MqiBridge(Bridge):
 
     def _reply(self) -> tuple[str, str]:
         """One reply as (word, rest); for ``MSG n`` the rest is the message itself."""
+        if not self._buffer:  # the common case: the reply is the whole of what comes in
+            chunk = _read(self._in, 65536)
+            if chunk == b"OK\n":
+                return _OK
+            if chunk.startswith(b"MSG ") and (end := chunk.find(b"\n", 4)) > 0:
+                if len(chunk) - end - 1 == int(chunk[4:end]):
+                    return "MSG", chunk[end + 1 :].decode("utf-8", "surrogatepass")
+            if not chunk:
+                self._fill()  # it says why
+            self._buffer += chunk
         word, _, rest = self._line().partition(" ")
         if word == "MSG":
             rest = self._exact(int(rest)).decode(*ENCODING)
@@ -206,10 +222,12 @@ class MqiBridge(Bridge):
         if self._broken:
             raise RobotIPCError("robotipc: this bridge broke earlier; shut it down")
         self._broken = True  # a write cut short leaves the helper inside a request
-        view = memoryview(data)
         try:
-            while view:
-                view = view[os.write(self._out, view) :]
+            written = os.write(self._out, data)  # all of it, as a rule
+            if written < len(data):
+                view = memoryview(data)[written:]
+                while view:
+                    view = view[os.write(self._out, view) :]
         except BrokenPipeError:
             raise self._fail("robotipc") from None
         self._broken = False
@@ -248,19 +266,36 @@ class MqiBridge(Bridge):
         return b"".join(b"SEND %d\n" % len(data) + data
                         for data in [encode_message(m) for m in messages])
 
+    def _one(self, request: bytes) -> tuple[str, str]:
+        """``_requests(request, 1)``'s reply, the short way when no posted reply is owed."""
+        if self._owed:
+            return self._requests(request, 1)[0]
+        self._write(request)
+        self._broken = True  # until the reply has been read
+        reply = self._reply()
+        self._broken = False
+        return reply
+
     def send(self, message: str) -> None:
-        self.send_all([message])
+        if type(message) is not str:
+            encode_message(message)  # it says what is wrong
+        data = message.encode("utf-8", "surrogatepass")
+        if len(data) > MAX_MESSAGE:
+            encode_message(message)
+        word, rest = self._one(b"SEND %d\n%b" % (len(data), data))
+        if word != "OK":
+            self._sent(word, rest)
 
     def send_all(self, messages: Sequence[str]) -> None:
         for word, rest in self._requests(self._sends(messages), len(messages)):
             self._sent(word, rest)
 
     def receive(self, timeout: float | None = None) -> str:
-        wait = check_timeout(timeout)
         if self._held:
             return self._held.popleft()
-        [(word, rest)] = self._requests(_receive_request(wait), 1)
-        return self._received(word, rest, timeout)
+        word, rest = self._one(_RECEIVE if timeout is None
+                               else _receive_request(check_timeout(timeout)))
+        return rest if word == "MSG" else self._received(word, rest, timeout)
 
     def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
         return self.receive_waiting(timeout, 1, messages)[0]
