@@ -46,6 +46,11 @@ class Signals:
     def __enter__(self) -> Signals:
         for signum in STOPPING:
             self._saved[signum] = signal.signal(signum, self._handle)
+        # inside another (``snarpy run``'s, around the launcher's): a signal the outer one
+        # took, whose raise was lost, is this one's to raise at the next check
+        outer = getattr(self._saved[signal.SIGINT], "__self__", None)
+        if isinstance(outer, Signals):
+            self.received = self.received or outer.received
         return self
 
     def __exit__(self, *exc: object) -> None:
