@@ -130,7 +130,9 @@ class LowerBrain:
             self.proc.kill()
             self.proc.wait()
         if self.proc.stdin is not None and not self.proc.stdin.closed:
-            self.proc.stdin.close()
+            # what it never read (its command line, if it died first): nothing to lose
+            with contextlib.suppress(OSError):
+                self.proc.stdin.close()
         self.stderr.close()
 
 

@@ -88,6 +88,18 @@ def test_a_run_takes_over_the_early_process_and_closes_nothing_of_it(tmp_path):
     assert lower.proc.returncode is not None
 
 
+def test_a_b_dead_before_its_command_line_came_is_stopped_without_an_error(tmp_path):
+    # (a Ctrl-C at a run's start can kill B first: its command line is then left unsent,
+    # in the pipe's buffer, and stopping the run must not fail on it with a broken pipe)
+    early = EarlyLower(["test-early", str(tmp_path)])
+    early.proc.kill()
+    early.proc.wait()
+    lower = LowerBrain(["--out", str(tmp_path / "out")], gated=True, early=early)
+    lower.stop()
+    assert not lower.alive() and lower.proc.stdin.closed
+    assert not (tmp_path / "out").exists()
+
+
 def _python(code: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           timeout=60)
