@@ -96,7 +96,7 @@ static void take_chunk(struct helper *h, const char *m, size_t len, bool last)
 
 /* One frame; anything not from the live peer (an earlier run's data) is dropped.  P
  * (a heartbeat) only says the peer lives. */
-static void take_incoming(struct helper *h, const char *m, size_t len)
+void take_incoming(struct helper *h, const char *m, size_t len)
 {
 	if (len < HEADER)
 		return;

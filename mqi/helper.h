@@ -34,6 +34,7 @@
 #define MAX_WAIT_MS 1000000000000000LL /* longest RECEIVE or QUERY wait (31,000 years) */
 #define TICK_MS 200                   /* how often a waiting helper checks its peer */
 #define HEARTBEAT_MS 200              /* zmq: a frame at least this often while idle */
+#define LOOK_MS 50                    /* how often a helper blocked on its queue looks at stdin */
 #define SILENCE_MS 1000               /* zmq: a peer unheard for this long is gone */
 #define WANT_MAXMSG 10                /* queue depth and message size: see PROTOCOL.md */
 #define WANT_MSGSIZE 256
@@ -63,6 +64,9 @@ struct transport {
 	int (*send)(struct helper *h, const char *buf, size_t len); /* -1, EAGAIN: full */
 	/* wait for stdin, input (if in) or room (if out); sets the ready flags */
 	int (*wait)(struct helper *h, bool in, bool out, int timeout_ms, bool ready[3]);
+	/* wait up to timeout_ms for one frame, and nothing else (stdin is not watched);
+	 * -1 with ETIMEDOUT when none came.  NULL for a transport that cannot. */
+	ssize_t (*recv_wait)(struct helper *h, char *buf, size_t cap, int timeout_ms);
 	bool (*peer_alive)(struct helper *h);  /* looked at once a tick */
 	bool (*hello_ok)(struct helper *h, long pid, unsigned long long start);
 	void (*close)(struct helper *h);  /* after the bye: let go, unlink what is ours */
@@ -72,6 +76,7 @@ struct transport {
 struct helper {
 	const struct transport *t;
 	mqd_t out, in;
+	mqd_t in_wait;                /* the same queue as in, opened to block: -1 if not */
 	char out_name[NAME_MAX], in_name[NAME_MAX];
 	long in_size, out_size;       /* message sizes of the two queues */
 	unsigned char nonce[8];
@@ -117,6 +122,7 @@ _Noreturn void cleanup_and_exit(struct helper *h, int status);
 void frames_set_up(struct helper *h);
 void frames_close(struct helper *h);
 void check_peer(struct helper *h);
+void take_incoming(struct helper *h, const char *m, size_t len); /* one frame, taken */
 void drain_incoming(struct helper *h);
 void pump_outgoing(struct helper *h);
 unsigned long long process_start(long pid);

@@ -417,9 +417,48 @@ static int poll_timeout(const struct helper *h)
 	return timeout;
 }
 
+/* Where only one thing can move the helper on, wait in that call alone: poll and then
+ * the call would cost a system call more on every wake-up.  Idle, that is a request
+ * (read ahead of a RECEIVE is not needed: the queue keeps what comes); with a RECEIVE or
+ * QUERY waiting and nothing in hand, a frame, a tick at a time as poll would wait (stdin
+ * is looked at every LOOK_MS: requests sent meanwhile are answered in turn anyway, and
+ * an end of input mid-request is seen that soon).  False where poll must watch more:
+ * the hello or a SEND still going out, heartbeats, a transport that cannot. */
+static bool wait_on_one(struct helper *h)
+{
+	if (!h->t->recv_wait || h->t->heartbeats || h->hello_pending || h->stdin_eof)
+		return false;
+	if (h->pending == IDLE) {
+		read_stdin(h);
+		return true;
+	}
+	if ((h->pending != RECEIVING && h->pending != QUERYING) || h->hand_ready)
+		return false;
+	int timeout = poll_timeout(h);
+	ssize_t n = h->t->recv_wait(h, h->frame, (size_t)h->in_size,
+				    timeout < LOOK_MS ? timeout : LOOK_MS);
+	if (n >= 0)
+		take_incoming(h, h->frame, (size_t)n);
+	else if (errno == ETIMEDOUT) {
+		check_peer(h);
+		struct pollfd in = {.fd = STDIN_FILENO, .events = POLLIN};
+		if (poll(&in, 1, 0) > 0)
+			read_stdin(h);
+		if (h->stdin_eof)
+			cleanup_and_exit(h, 0); /* the parent went away mid-request */
+	} else if (errno != EINTR) {
+		fprintf(stderr, "mqi: receive on %s: %s\n", h->in_name, strerror(errno));
+		cleanup_and_exit(h, 1);
+	}
+	finish_wait(h);
+	return true;
+}
+
 /* Wait for stdin, a frame coming in or room for one going out, and act on it. */
 static void wait_and_move(struct helper *h)
 {
+	if (wait_on_one(h))
+		return;
 	bool out = h->hello_pending || h->pending == SENDING, ready[3];
 	int n = h->t->wait(h, !h->hand_ready, out, poll_timeout(h), ready);
 	if (n < 0 && errno != EINTR) {
@@ -443,7 +482,7 @@ static void wait_and_move(struct helper *h)
 
 int main(int argc, char **argv)
 {
-	static struct helper helper = {.out = (mqd_t)-1, .in = (mqd_t)-1};
+	static struct helper helper = {.out = (mqd_t)-1, .in = (mqd_t)-1, .in_wait = (mqd_t)-1};
 	struct helper *h = &helper;
 	long agent = parse_args(h, argc, argv);
 	set_signals();

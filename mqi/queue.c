@@ -142,10 +142,25 @@ static bool queue_hello_ok(struct helper *h, long pid, unsigned long long start)
 	return alive(h, pid, start);
 }
 
+/* The queue held on q opened a second time, to block on; -1 if that is not the same queue. */
+static mqd_t open_blocking(const char *name, mqd_t q)
+{
+	struct stat held, again;
+	mqd_t b = mq_open(name, O_RDONLY);
+	if (b == (mqd_t)-1)
+		return b;
+	if (fstat((int)q, &held) == 0 && fstat((int)b, &again) == 0 &&
+	    held.st_ino == again.st_ino && held.st_dev == again.st_dev)
+		return b;
+	mq_close(b);
+	return (mqd_t)-1;
+}
+
 static void queue_open(struct helper *h)
 {
 	umask(077);
 	h->in = open_queue(h, h->in_name, O_RDONLY);
+	h->in_wait = open_blocking(h->in_name, h->in);
 	h->out = open_queue(h, h->out_name, O_WRONLY);
 	struct mq_attr in_attr, out_attr;
 	mq_getattr(h->in, &in_attr);
@@ -162,6 +177,25 @@ static ssize_t queue_recv(struct helper *h, char *buf, size_t cap)
 static int queue_send(struct helper *h, const char *buf, size_t len)
 {
 	return h->out == (mqd_t)-1 ? -1 : mq_send(h->out, buf, len, 0);
+}
+
+static ssize_t queue_recv_wait(struct helper *h, char *buf, size_t cap, int timeout_ms)
+{
+	if (timeout_ms == 0 || h->in_wait == (mqd_t)-1) {
+		ssize_t n = mq_receive(h->in, buf, cap, NULL);
+		if (n < 0 && errno == EAGAIN)
+			errno = ETIMEDOUT;
+		return n;
+	}
+	struct timespec until;
+	clock_gettime(CLOCK_REALTIME, &until);
+	until.tv_sec += timeout_ms / 1000;
+	until.tv_nsec += (long)(timeout_ms % 1000) * 1000000L;
+	if (until.tv_nsec >= 1000000000L) {
+		until.tv_sec++;
+		until.tv_nsec -= 1000000000L;
+	}
+	return mq_timedreceive(h->in_wait, buf, cap, NULL, &until);
 }
 
 static int queue_wait(struct helper *h, bool in, bool out, int timeout_ms, bool ready[3])
@@ -188,6 +222,7 @@ const struct transport queue_transport = {
 	.recv = queue_recv,
 	.send = queue_send,
 	.wait = queue_wait,
+	.recv_wait = queue_recv_wait,
 	.peer_alive = queue_peer_alive,
 	.hello_ok = queue_hello_ok,
 	.close = queue_close,
