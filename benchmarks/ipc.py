@@ -6,9 +6,12 @@ Ping-pongs of a small message between two processes: a C program with nothing be
 its two queues (the baseline, built here from raw_pingpong.c), robotipc's ``direct`` back
 end on both sides, its ``mqi`` back end on both sides (each side with its own mqI
 helper), and mqi over its ZeroMQ transport on loopback TCP (``zmq_tcp``) and on a Unix
-socket (``zmq_ipc``), where mqI was built with libzmq. The machine is shared and noisy,
-so the methods run in short alternating blocks and each block's p50 is divided by the
-raw C p50 of the same cycle; the reported ratio is the median of those. Each side is
+socket (``zmq_ipc``), where mqI was built with libzmq; and, as the floor for any Python
+back end, ``python_floor``: the same bytes on the same kind of queues, written and read
+with posix_ipc and nothing else (the 9-byte header, UTF-8 text; no hello, no check that
+the peer lives, no long messages), behind the same two methods. The machine is shared
+and noisy, so the methods run in short alternating blocks and each block's p50 is
+divided by the raw C p50 of the same cycle; the reported ratio is the median of those. Each side is
 pinned to a CPU of its own (``--no-pin`` to leave placement to the scheduler). Targets
 (issue 16): mqi p50 <= 3.5x raw C (a helper's round trip needs six process wake-ups where
 raw C needs two, so about 3x is this design's floor; issue 2 had asked 2.0x), direct p50
@@ -62,9 +65,44 @@ def pin(cpu: int | None) -> None:
         os.sched_setaffinity(0, {cpu})
 
 
+class Floor:
+    """``python_floor``: a send and a receive that put robotipc's bytes on the queue and take
+    them off, with posix_ipc and nothing more: what any Python back end must pay."""
+
+    HEADER = b"D" + b"\0" * 8  # a last (here: only) chunk, and a nonce
+
+    def __init__(self, agent: int, prefix: str) -> None:
+        import posix_ipc
+
+        self._ipc = posix_ipc
+        names = [f"/{prefix}.1", f"/{prefix}.2"]
+        self.names = names if agent == 0 else names[::-1]  # (send, receive)
+        self._tx, self._rx = (posix_ipc.MessageQueue(name, posix_ipc.O_CREAT, mode=0o600,
+                                                     max_messages=10, max_message_size=256)
+                              for name in self.names)
+
+    def send(self, message: str) -> None:
+        self._tx.send(self.HEADER + message.encode("utf-8", "surrogatepass"), 0.2)
+
+    def receive(self) -> str:
+        while True:  # a tick at a time, as the back ends wait
+            try:
+                return self._rx.receive(0.2)[0][9:].decode("utf-8", "surrogatepass")
+            except self._ipc.BusyError:
+                pass
+
+    def shutdown(self) -> None:
+        for queue, name in ((self._tx, self.names[0]), (self._rx, self.names[1])):
+            queue.close()
+            try:
+                self._ipc.unlink_message_queue(name)
+            except self._ipc.ExistentialError:
+                pass  # the other side's shutdown came first
+
+
 # How each Python method is carried: (back end, transport).
-METHODS = {"direct": ("direct", "queue"), "mqi": ("mqi", "queue"), "zmq_tcp": ("mqi", "zmq"),
-           "zmq_ipc": ("mqi", "zmq")}
+METHODS = {"python_floor": ("floor", "queue"), "direct": ("direct", "queue"),
+           "mqi": ("mqi", "queue"), "zmq_tcp": ("mqi", "zmq"), "zmq_ipc": ("mqi", "zmq")}
 
 
 def endpoint_for(method: str, workdir: Path) -> str | None:
@@ -84,6 +122,12 @@ def echo(backend: str, prefix: str, cpu: str, endpoint: str) -> None:
     pin(None if cpu == "-" else int(cpu))
     from snarpy import robotipc
 
+    if backend == "floor":
+        bridge = Floor(1, prefix)
+        while (message := bridge.receive()) != "END":
+            bridge.send(message)
+        bridge.shutdown()
+        return
     with robotipc.initialize(1, 1, 2, backend=backend, prefix=prefix,
                              **link(endpoint)) as bridge:
         while (message := bridge.receive()) != "END":
@@ -100,8 +144,9 @@ class PythonPingPong:
         endpoint = endpoint_for(method, workdir) or "-"
         self.child = subprocess.Popen([sys.executable, __file__, "--echo", backend, self.prefix,
                                        far, endpoint])
-        self.bridge = robotipc.open_bridge(0, 1, 2, backend=backend, prefix=self.prefix,
-                                           **link(endpoint))
+        self.bridge = (Floor(0, self.prefix) if backend == "floor" else
+                       robotipc.open_bridge(0, 1, 2, backend=backend, prefix=self.prefix,
+                                            **link(endpoint)))
         self.block(200)  # warm up: both sides running and introduced
 
     def block(self, rounds: int) -> list[float]:
