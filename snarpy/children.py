@@ -266,6 +266,18 @@ def read_args(stream: TextIO) -> list[str] | None:
     return argv
 
 
+def ended_how(status: int) -> str:
+    """How a process with this exit status ended, in words: "exit status 1", "killed by
+    SIGKILL" (a negative status, as ``subprocess`` gives a signal's), "killed by signal
+    40" (a real-time signal, which has no name)."""
+    if status >= 0:
+        return f"exit status {status}"
+    try:
+        return f"killed by {signal.Signals(-status).name}"
+    except ValueError:
+        return f"killed by signal {-status}"
+
+
 def exit_status(stop: SystemExit) -> int:
     """The status ``sys.exit(code)`` would end with: 0 for None, a number as it is, else
     1, its message told on stderr (as the interpreter does)."""

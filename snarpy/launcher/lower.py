@@ -11,7 +11,7 @@ import sys
 import tempfile
 import time
 
-from snarpy.children import EarlyLower, child_preexec, until_gone
+from snarpy.children import EarlyLower, child_preexec, ended_how, until_gone
 
 START_TIMEOUT_S = 60.0  # pybullet and the world load in about a second here
 END_TIMEOUT_S = 30.0  # the lower brain writes its outputs, then exits
@@ -23,13 +23,6 @@ def _exited(proc: subprocess.Popen, timeout: float) -> None:
     every run's end paid while the lower brain wrote its outputs."""
     if proc.poll() is None:
         until_gone(proc.pid, timeout, lambda: proc.poll() is None)
-
-
-def _signal_name(number: int) -> str:
-    try:
-        return signal.Signals(number).name
-    except ValueError:  # a real-time signal has no name
-        return f"signal {number}"
 
 
 class LowerBrain:
@@ -93,10 +86,10 @@ class LowerBrain:
         lines = self.stderr.read().decode(errors="replace").strip().splitlines()
         status = self.proc.poll()
         if status is not None and status < 0:  # a signal: it had no say
-            how = f"killed by {_signal_name(-status)}"
+            how = ended_how(status)
             return f"{lines[-1].removeprefix('snarpy: error: ')} ({how})" if lines else how
         said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
-        return f"{said} (exit status {status})"
+        return f"{said} ({ended_how(status) if status is not None else 'still running'})"
 
     def silent(self) -> str:
         """Why the run could not start: it never answered within ``patience`` seconds."""

@@ -19,6 +19,7 @@ import threading
 from pathlib import Path
 from typing import Any
 
+from snarpy.children import ended_how
 from snarpy.sweep import warm
 from snarpy.sweep.plan import Run
 
@@ -54,9 +55,7 @@ def _why(proc: warm.WarmRun, stderr: Any) -> str:
     stderr.seek(0)
     lines = stderr.read().decode(errors="replace").strip().splitlines()
     said = lines[-1].removeprefix("snarpy: error: ") if lines else "no message"
-    status = proc.returncode
-    how = f"killed by signal {-status}" if status < 0 else f"exit status {status}"
-    return f"failed: {said} ({how})"
+    return f"failed: {said} ({ended_how(proc.returncode)})"
 
 
 def run_one(run: Run, sweep: str = "") -> dict[str, Any] | None:

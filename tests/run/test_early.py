@@ -12,7 +12,7 @@ import sys
 import pytest
 from run.conftest import processes
 
-from snarpy.children import ARGS_ON_STDIN, EarlyLower
+from snarpy.children import ARGS_ON_STDIN, EarlyLower, ended_how
 from snarpy.errors import SnarpyError
 from snarpy.launcher import LowerBrain
 
@@ -98,6 +98,12 @@ def test_a_b_dead_before_its_command_line_came_is_stopped_without_an_error(tmp_p
     lower.stop()
     assert not lower.alive() and lower.proc.stdin.closed
     assert not (tmp_path / "out").exists()
+
+
+def test_how_a_process_ended_is_worded_the_same_for_a_run_and_a_sweep_row():
+    assert [ended_how(s) for s in (0, 2, -9, -15, -40)] == [
+        "exit status 0", "exit status 2", "killed by SIGKILL", "killed by SIGTERM",
+        "killed by signal 40"]  # (a real-time signal has no name)
 
 
 def _python(code: str) -> subprocess.CompletedProcess:

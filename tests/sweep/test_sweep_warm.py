@@ -175,7 +175,7 @@ def test_a_warm_run_killed_is_a_failed_row_saying_so(place, warm, monkeypatch):
     assert wait_until(lambda: _going(launcher, place.path / "killed"), timeout=60)
     os.kill(launcher, signal.SIGKILL)
     worker.join(timeout=60)
-    assert rows and rows[0]["ended"].endswith("(killed by signal 9)"), rows
+    assert rows and rows[0]["ended"].endswith("(killed by SIGKILL)"), rows
     assert rows[0]["seed"] == 0 and "distance_m" not in rows[0]
 
 
