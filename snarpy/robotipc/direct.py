@@ -87,6 +87,7 @@ class DirectBridge(Bridge):
             self._peer: tuple[int, int] | None = None
             self._peer_gone: str | None = None
             self._last_check = 0.0
+            self._fast_until = 0.0  # till when send may go the short way (_check_peer)
             self._partial = bytearray()
             self._dropping = False  # inside a message too long to keep, until its end
             self._hand: bytes | None = None
@@ -121,7 +122,14 @@ class DirectBridge(Bridge):
             return
         self._last_check = now
         if self._peer and not self._peer_gone and not self._alive():
-            self._peer_gone = "peer died"
+            self._gone("peer died")
+        # till the next check, send may go the short way if nothing stands in its way
+        ready = self._hello is None and self._peer_gone is None and not self._closed
+        self._fast_until = now + TICK_S if ready else 0.0
+
+    def _gone(self, why: str) -> None:
+        self._peer_gone = why
+        self._fast_until = 0.0
 
     def _take(self, message: bytes) -> None:
         if len(message) < HEADER:
@@ -143,7 +151,7 @@ class DirectBridge(Bridge):
             self._dropping = False
         elif kind == b"B":
             if from_peer:
-                self._peer_gone = "peer shut down"
+                self._gone("peer shut down")
         elif kind in (b"C", b"D") and from_peer:
             self._take_chunk(message[HEADER:], last=kind == b"D")
 
@@ -206,18 +214,17 @@ class DirectBridge(Bridge):
             raise RobotIPCError("robotipc: this bridge has been shut down")
 
     def send(self, message: str) -> None:
-        # the common case in one go: a short text, hello sent, the peer known and alive, its
-        # liveness checked within the tick; anything else takes the general way below
-        if type(message) is str and self._hello is None and not self._closed:
-            if _monotonic() - self._last_check >= TICK_S:
-                self._check_peer(_monotonic())
-            data = message.encode("utf-8", "surrogatepass")
-            if self._peer_gone is None and len(data) <= self._room:
-                try:
-                    self._tx_send(self._last_frame + data, TICK_S)
-                    return
-                except self._ipc.BusyError:  # the queue is full: wait as below
-                    pass
+        # the common case in one go: the hello sent and the peer not gone at a check within
+        # the tick, a text that fits one queue message and room for it; anything else (not
+        # a text, too long for one message, the queue full) goes the general way below,
+        # which sends it or says what is wrong
+        if _monotonic() < self._fast_until:
+            try:
+                self._tx_send(self._last_frame + message.encode("utf-8", "surrogatepass"),
+                              TICK_S)
+                return
+            except (AttributeError, ValueError, self._ipc.BusyError):
+                pass  # (nothing was sent)
         self._send(message)
 
     def _send(self, message: str) -> None:
@@ -283,6 +290,7 @@ class DirectBridge(Bridge):
         if self._closed:
             return
         self._closed = True
+        self._fast_until = 0.0
         try:
             self._tx.send(b"B" + self._nonce, timeout=0)
         except self._ipc.BusyError:

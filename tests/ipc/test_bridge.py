@@ -467,3 +467,26 @@ def test_sending_something_that_is_not_text_is_a_clear_error(prefix, peers, back
             bridge.send(bad)
         echo_all(bridge, ["still fine"])
     assert peer.finish() == 0
+
+
+@pytest.mark.parametrize("theirs", BACKENDS)
+def test_direct_s_short_way_sends_only_what_fits_and_leaves_the_rest_to_the_long_way(
+    prefix, peers, theirs
+):
+    # direct sends a text that fits one queue message to a live peer in one call; one
+    # that is too long (by a byte, or in two-byte characters), or no text at all, goes
+    # the general way, as if the short one were not there
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend="direct", prefix=prefix) as bridge:
+        messages = ["hello", "a" * bridge._room, "b" * (bridge._room + 1),
+                            "é" * (bridge._room // 2 + 1)]
+        for message in messages:
+            bridge._last_check = 0.0  # a liveness check now: the short way is open
+            bridge._check_peer(time.monotonic())
+            assert bridge._fast_until > time.monotonic()
+            with pytest.raises(robotipc.RobotIPCError, match="send wants a str, got bytes"):
+                bridge.send(message.encode())
+            bridge.send(message)
+            assert bridge.receive(timeout=10) == message
+        echo_all(bridge, [])
+    assert peer.finish() == 0
