@@ -479,7 +479,7 @@ def test_direct_s_short_way_sends_only_what_fits_and_leaves_the_rest_to_the_long
     peer = peers("echo", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend="direct", prefix=prefix) as bridge:
         messages = ["hello", "a" * bridge._room, "b" * (bridge._room + 1),
-                            "é" * (bridge._room // 2 + 1)]
+                    "é" * (bridge._room // 2 + 1)]
         for message in messages:
             bridge._last_check = 0.0  # a liveness check now: the short way is open
             bridge._check_peer(time.monotonic())
