@@ -263,10 +263,11 @@ class DirectBridge(Bridge):
             self._drain(TICK_S if deadline is None else min(TICK_S, deadline - now))
 
     def receive(self, timeout: float | None = None) -> str:
-        # the common case: a wait for ever with nothing in hand; one blocking receive, and
+        # the common case: a wait for ever with nothing in hand, the hello sent and the peer
+        # not gone (``_fast_until`` is set then, and only then); one blocking receive, and
         # if a tick passes first (or it was not a whole message), the general way below
-        if (timeout is None and self._hand is None and not self._partial and not self._dropping
-                and self._hello is None and self._peer_gone is None and not self._closed):
+        if (timeout is None and self._fast_until and self._hand is None and not self._partial
+                and not self._dropping):
             try:
                 message = self._rx_receive(TICK_S)[0]
             except self._ipc.BusyError:
