@@ -291,10 +291,10 @@ class MqiBridge(Bridge):
             self._sent(word, rest)
 
     def receive(self, timeout: float | None = None) -> str:
+        request = _RECEIVE if timeout is None else _receive_request(check_timeout(timeout))
         if self._held:
             return self._held.popleft()
-        word, rest = self._one(_RECEIVE if timeout is None
-                               else _receive_request(check_timeout(timeout)))
+        word, rest = self._one(request)
         return rest if word == "MSG" else self._received(word, rest, timeout)
 
     def exchange(self, messages: Sequence[str], timeout: float | None = None) -> str:
