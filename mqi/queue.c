@@ -182,6 +182,12 @@ static int queue_send(struct helper *h, const char *buf, size_t len)
 static ssize_t queue_recv_wait(struct helper *h, char *buf, size_t cap, int timeout_ms)
 {
 	if (timeout_ms == 0 || h->in_wait == (mqd_t)-1) {
+		/* no second descriptor (it was not the same queue): poll, then take, as before */
+		struct pollfd in = {.fd = (int)h->in, .events = POLLIN};
+		if (timeout_ms > 0 && poll(&in, 1, timeout_ms) == 0) {
+			errno = ETIMEDOUT;
+			return -1;
+		}
 		ssize_t n = mq_receive(h->in, buf, cap, NULL);
 		if (n < 0 && errno == EAGAIN)
 			errno = ETIMEDOUT;
