@@ -13,7 +13,8 @@ Measures, in one run on this machine:
                        (the median): the share of a tick's time that is physics (1.0:
                        sensing and the brain would cost nothing)
   sensing_tick_us      one sensing tick as Avoid reads it: its three groups, 6 of the 16
-                       sonars, one rayTestBatch each, cast on first read (median, in µs)
+                       sonars, cast on first read, in one rayTestBatch as they were read
+                       the tick before (median, in µs)
   sensing_ring_us      one sensing tick that reads all 16 sonars, one rayTestBatch (median)
   camera_frame_ms      one camera frame: the Pioneer's 64 x 48 TinyRenderer image in
                        `colours`, segmented and classified (median, in ms)
@@ -89,12 +90,12 @@ def sensing_tick_us(ticks: int = 2000) -> dict[str, float]:
         robot = Pioneer(world)
         robot.move(0.3, 0.3)
         avoid, ring = [], []
-        for i in range(ticks):
-            if i % 10 == 0:
+        for i in range(ticks):  # Avoid's ticks first, then the ring's: each tick reads as
+            if i % 10 == 0:  # the one before (what the array casts ahead, RangeArray)
                 world.step()  # look from a few different poses
             start = time.perf_counter()
             robot.sense()
-            if i % 2:
+            if i < ticks // 2:
                 for group in ("front", "left-front", "right-front"):
                     min(s.distance() for s in robot.range[group])
                 avoid.append(time.perf_counter() - start)

@@ -3,9 +3,10 @@
 A ``Beam`` is one sonar or IR sensor: a position and heading on the robot, a cone width
 and a maximum range. ``RangeArray`` samples each cone with a few rays and casts them
 lazily: a sensing tick only notes where the robot is, and a beam is cast the first time
-it is read in that tick, a group's unread beams together in one ``rayTestBatch``; a
-brain that reads 6 of 16 sonars pays for 6 (Pyro's semantics hold: every reading is of
-the current tick). A beam reads the nearest hit of its rays, clipped to its maximum
+it is read in that tick, a group's unread beams together in one ``rayTestBatch``, and
+the first cast of a tick takes along the beams asked for in the tick before (a brain reads
+the same groups every tick: one batch a tick, not one a group); a brain that reads 6 of 16
+sonars pays for 6 (Pyro's semantics hold: every reading is of the current tick). A beam reads the nearest hit of its rays, clipped to its maximum
 range, with optional seeded Gaussian noise. Rays are cast with the world's collision
 mask, so a robot never sees its own wheels or legs.
 
@@ -59,7 +60,10 @@ class RangeArray:
     every reading, is the same whichever beams a brain reads. ``read(beams)`` casts those
     of ``beams`` not yet cast this tick in one ``rayTestBatch`` (a group read twice costs
     once) from the kept frame: a reading asked for after the world has moved on (a
-    higher brain's question between ticks) is still of the tick, as Pyro's are.
+    higher brain's question between ticks) is still of the tick, as Pyro's are. The
+    tick's first cast also casts the beams asked for last tick, in the same batch: a ray
+    reads the same whatever it is batched with, so this changes no reading, only how
+    many batches a tick costs.
 
     ``rays_per_beam`` rays sample each cone, one through the middle of each of that many
     equal slices (one ray: along the axis);
@@ -110,6 +114,13 @@ class RangeArray:
         self._rotation: np.ndarray | None = None  # this tick's, transposed, once it is needed
         self._position = np.zeros(3)
         self._rows: dict[tuple[int, ...], tuple[list[int], np.ndarray]] = {}
+        # what was asked for this tick (groups, ranges, single beams), and the beams asked
+        # for last tick: the first cast of a tick casts those too, in the same batch
+        self._asked: dict[object, None] = {}
+        self._expected: tuple[int, ...] = ()
+        self._expected_set: frozenset[int] = frozenset()
+        self._expectations: dict[tuple[object, ...], tuple[int, ...]] = {}
+        self._fresh = True  # nothing cast yet this tick
         self.batches = self.rays_cast = 0
         self._ray_test, self._matrix = p.rayTestBatch, p.getMatrixFromQuaternion  # hot: bound once
 
@@ -118,6 +129,10 @@ class RangeArray:
         ``orientation`` (x, y, z, w): every reading from now on is of this frame."""
         self._frame = (position, orientation)
         self._rotation = None
+        if self._asked:
+            self._expect(tuple(self._asked))
+            self._asked = {}
+        self._fresh = True
         self._cast = [False] * len(self.beams)
         self._values = [math.nan] * len(self.beams)  # a new list: a recorder keeps the old one
         if self.noise > 0:  # drawn whether read or not: the same stream every run
@@ -126,18 +141,48 @@ class RangeArray:
     def read(self, beams: Sequence[int]) -> None:
         """Make sure ``beams`` (indices) hold this tick's readings: those not yet cast
         this tick are cast, together."""
+        if beams not in self._asked:
+            self._asked[beams] = None
         cast = self._cast
         for i in beams:
             if not cast[i]:  # the first unread one: cast what is still unread
-                self._cast_beams(tuple(i for i in beams if not cast[i]))
+                self._cast_beams(self._with_expected(tuple(i for i in beams if not cast[i])))
                 return
 
     def reading(self, beam: int) -> float:
         """Beam ``beam``'s reading this tick, in metres (cast now if not yet)."""
+        if beam not in self._asked:
+            self._asked[beam] = None
         if self._cast[beam]:
             return self._values[beam]
-        self._cast_beams((beam,))
+        self._cast_beams(self._with_expected((beam,)))
         return self._values[beam]
+
+    def _with_expected(self, wanted: tuple[int, ...]) -> tuple[int, ...]:
+        """What the first cast of a tick casts: ``wanted`` and the beams asked for last
+        tick (a brain reads the same ones tick after tick: one batch, not one a group);
+        later casts in the tick cast only what is wanted and still unread."""
+        if not self._fresh:
+            return wanted
+        self._fresh = False
+        expected = self._expected
+        if self._expected_set.issuperset(wanted):
+            return expected or wanted
+        return expected + tuple(i for i in wanted if i not in self._expected_set)
+
+    def _expect(self, asked: tuple[object, ...]) -> None:
+        """Keep the beams of this tick's ``asked`` (in the order first asked) for the next."""
+        expected = self._expectations.get(asked)
+        if expected is None:
+            beams: dict[int, None] = {}
+            for key in asked:
+                for beam in (key,) if isinstance(key, int) else key:
+                    beams[beam] = None
+            expected = tuple(beams)
+            if len(self._expectations) < 256:
+                self._expectations[asked] = expected
+        if expected != self._expected:
+            self._expected, self._expected_set = expected, frozenset(expected)
 
     def readings(self) -> np.ndarray:
         """Every beam's reading this tick, in metres (the unread ones cast now)."""

@@ -171,3 +171,41 @@ def test_what_a_brain_reads_never_changes_a_reading(sim):
             drive(s, 2)
             s.robot.sense()
     assert [x.distance() for x in some.robot.range] == [x.distance() for x in every.robot.range]
+
+
+def test_what_was_read_last_tick_is_cast_in_one_batch_with_the_first_read(sim):
+    """A brain reads the same groups tick after tick: from its second tick on, its first
+    read casts them all in one batch (Avoid's three groups: one batch, not three), and
+    what it reads is what one group at a time reads; a beam nobody read stays uncast."""
+    batched, single = sim(WALLS, noise=0.05, seed=7), sim(WALLS, noise=0.05, seed=7)
+    groups = ("front", "left-front", "right-front")
+    array = batched.robot.range.array
+    for tick in range(4):
+        batches = array.batches
+        seen = [[x.distance() for x in batched.robot.range[g]] for g in groups]
+        assert array.batches - batches == (3 if tick == 0 else 1)
+        assert array._cast == [i in (1, 2, 3, 4, 5, 6) for i in range(16)]
+        alone = single.robot.range.array
+        alone._expected, alone._expected_set = (), frozenset()  # one group a batch
+        batches = alone.batches
+        for g, readings in zip(groups, seen, strict=True):
+            assert [x.distance() for x in single.robot.range[g]] == readings
+        assert alone.batches - batches == 3
+        for s in (batched, single):
+            s.robot.move(0.4, 0.2)
+            drive(s, 2)
+            s.robot.sense()
+
+
+def test_a_beam_read_last_tick_only_is_cast_once_more_and_then_forgotten(sim):
+    s = sim(WALLS)
+    array = s.robot.range.array
+    s.robot.range["front"]
+    s.robot.range[0].distance()
+    s.robot.sense()
+    assert array.batches == 2
+    s.robot.range["front"]  # also casts 0, read last tick, in the same batch
+    assert (array.batches, array._cast[0]) == (3, True)
+    s.robot.sense()
+    s.robot.range["front"]  # 0 was not asked for last tick: not cast now
+    assert (array.batches, array._cast[0]) == (4, False)
