@@ -6,9 +6,10 @@ lazily: a sensing tick only notes where the robot is, and a beam is cast the fir
 it is read in that tick, a group's unread beams together in one ``rayTestBatch``, and
 the first cast of a tick takes along the beams asked for in the tick before (a brain reads
 the same groups every tick: one batch a tick, not one a group); a brain that reads 6 of 16
-sonars pays for 6 (Pyro's semantics hold: every reading is of the current tick). A beam reads the nearest hit of its rays, clipped to its maximum
-range, with optional seeded Gaussian noise. Rays are cast with the world's collision
-mask, so a robot never sees its own wheels or legs.
+sonars pays for 6 (Pyro's semantics hold: every reading is of the current tick). A beam
+reads the nearest hit of its rays, clipped to its maximum range, with optional seeded
+Gaussian noise. Rays are cast with the world's collision mask, so a robot never sees its
+own wheels or legs.
 
 ``RangeDevice`` is what a brain sees as ``robot.range``: indexable by sensor number or by
 Pyro group name (``robot.range["front"]``), each sensor with ``.distance(unit=None)``, in
