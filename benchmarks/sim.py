@@ -6,12 +6,19 @@ Measures, in one run on this machine:
   avoid_x_real_time    simulated seconds per wall second: the Avoid brain on the Pioneer
                        in `walls` (lockstep, brain + the 6 sonars it reads at 10 Hz +
                        physics), the median of three runs of S simulated seconds
-  physics_x_real_time  the same world and robot driving in circles, physics steps only
-  avoid_x_cpu_time     the same per second of this process's CPU time (less sensitive to
-                       other work on the machine)
-  avoid_to_physics     each Avoid run's speed over that of physics alone run just after it
-                       (the median): the share of a tick's time that is physics (1.0:
-                       sensing and the brain would cost nothing)
+  physics_x_real_time  physics alone along each Avoid run's own path: the same world and
+                       robot given the run's wheel commands tick by tick, physics steps
+                       only, no sensing and no brain (it ends where the run ended:
+                       `replayed_same_path`)
+  physics_circles_x_real_time  the same world and robot driving in circles, physics steps
+                       only (the baseline before: its physics is cheaper, the robot is far
+                       from the boxes, so even free sensing scored 0.8 against it)
+  avoid_x_cpu_time     the Avoid runs per second of this process's CPU time (less
+                       sensitive to other work on the machine)
+  avoid_to_physics     each Avoid run's speed over that of its own path's physics alone,
+                       run just after it (the median): the share of a tick's time that is
+                       physics (1.0: sensing and the brain would cost nothing)
+  avoid_to_circles     the same over physics in circles (the figure before)
   sensing_tick_us      one sensing tick as Avoid reads it: its three groups, 6 of the 16
                        sonars, cast on first read, in one rayTestBatch as they were read
                        the tick before (median, in µs)
@@ -43,18 +50,61 @@ import time
 
 
 def avoid_runs(seconds: float) -> list[dict]:
-    """Three Avoid runs, each followed by physics alone for as long (``physics_x``): the
-    machine's load changes less within a pair than over the whole benchmark."""
+    """Three Avoid runs, each followed by physics alone along its path (``physics_x``)
+    and in circles (``circles_x``): the machine's load changes less within a run and its
+    baselines than over the whole benchmark."""
     from snarpy.sim import run_brain
+    from snarpy.sim.outputs import pose_dict
 
     runs = []
     for seed in (0, 1, 2):
+        moves: list[tuple[float, float]] = []
         cpu = time.process_time()
-        summary = run_brain("Avoid", world="walls", duration=seconds, seed=seed)
+        summary = run_brain(recording_avoid(moves), world="walls", duration=seconds, seed=seed)
         summary["x_cpu_time"] = seconds / (time.process_time() - cpu)
-        summary["physics_x"] = physics_alone(min(seconds, 120.0))
+        summary["physics_x"], end = physics_along(moves)
+        summary["same_path"] = pose_dict(end) == summary["final_pose"]
+        summary["circles_x"] = physics_alone(min(seconds, 120.0))
         runs.append(summary)
     return runs
+
+
+def recording_avoid(moves: list[tuple[float, float]]) -> type:
+    """The bundled Avoid brain, noting the wheel command it leaves at each tick."""
+    from snarpy.sim.loader import load_brain
+
+    avoid = load_brain("Avoid")
+
+    class Avoid(avoid):
+        def step(self) -> None:
+            super().step()
+            moves.append((self.robot.translate, self.robot.rotate))
+
+    return Avoid
+
+
+def physics_along(moves: list[tuple[float, float]]) -> tuple[float, object]:
+    """Physics alone along an Avoid run's path: its wheel commands, one a tick, and the
+    tick's physics steps, nothing else; the speed, and where the robot ended."""
+    from snarpy.sim.bullet import connect, disconnect
+    from snarpy.sim.clock import TICK
+    from snarpy.sim.robots.pioneer import Pioneer
+    from snarpy.sim.world import World, load_world
+
+    client = connect()
+    try:
+        world = World(load_world("walls"), client)
+        robot = Pioneer(world)
+        per_tick = max(1, round(TICK / world.time_step))
+        start = time.perf_counter()
+        for translate, rotate in moves:
+            robot.move(translate, rotate)
+            for _ in range(per_tick):
+                world.step()
+        wall = time.perf_counter() - start
+        return len(moves) * per_tick * world.time_step / wall, robot.pose
+    finally:
+        disconnect(client)
 
 
 def physics_alone(seconds: float) -> float:
@@ -232,8 +282,12 @@ def measure(seconds: float, avoid_only: bool) -> dict:
         # per second of this process's CPU: what the wall figure is on an idle machine
         "avoid_x_cpu_time": round(statistics.median(r["x_cpu_time"] for r in runs), 1),
         "physics_x_real_time": round(statistics.median(r["physics_x"] for r in runs), 1),
+        "physics_circles_x_real_time": round(statistics.median(r["circles_x"] for r in runs), 1),
         "avoid_to_physics": round(statistics.median(r["x_real_time"] / r["physics_x"]
                                                     for r in runs), 3),
+        "avoid_to_circles": round(statistics.median(r["x_real_time"] / r["circles_x"]
+                                                    for r in runs), 3),
+        "replayed_same_path": all(r["same_path"] for r in runs),
         **sensing_tick_us(),
         "avoid_collisions": sum(r["collisions"] for r in runs),
         "avoid_distance_m": [r["distance_m"] for r in runs],
