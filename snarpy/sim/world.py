@@ -372,6 +372,7 @@ class World:
         from snarpy.sim.bullet import p
 
         self.spec, self.client, self.time_step = spec, client, time_step
+        self._step_simulation = p.stepSimulation  # bound once: step() is the hottest call
         cid = {"physicsClientId": client}
         p.resetSimulation(**cid)
         p.setGravity(0, 0, -9.81, **cid)
@@ -410,6 +411,4 @@ class World:
 
     def step(self) -> None:
         """Advance the physics by one time step."""
-        from snarpy.sim.bullet import p
-
-        p.stepSimulation(physicsClientId=self.client)
+        self._step_simulation(physicsClientId=self.client)
