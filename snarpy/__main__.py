@@ -1,3 +1,33 @@
-from snarpy.cli import entry
+"""``python -m snarpy`` and the ``snarpy`` command: a run's lower brain is spawned first
+(``snarpy.early``), before the rest of the command line loads; then ``snarpy.cli``."""
 
-entry()
+import sys
+
+from snarpy import early
+from snarpy.signals import Signals, stopped
+
+
+def main() -> None:
+    argv = sys.argv[1:]
+    if not early.wanted(argv):
+        from snarpy.cli import entry
+
+        entry()
+        return
+    # From B's spawn on, a Ctrl-C or SIGTERM ends the run as one once the run is on does:
+    # one line, 130 or 143, and B called off (``snarpy.cli`` takes over as it loads).
+    with Signals():
+        try:
+            early.start(argv)
+            from snarpy.cli import entry
+
+            entry()
+        except KeyboardInterrupt as stop:  # before snarpy.cli's main took it
+            early.call_off()
+            line, status = stopped(stop)
+            print(line, file=sys.stderr)
+            sys.exit(status)
+
+
+if __name__ == "__main__":
+    main()

@@ -25,9 +25,9 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any, BinaryIO, NoReturn, TextIO
 
+from snarpy import early
+from snarpy.early import ARGS_ON_STDIN  # noqa: F401 - python -m snarpy.sim's flag
 from snarpy.signals import STOPPING, held
-
-ARGS_ON_STDIN = "--args-on-stdin"  # python -m snarpy.sim's: the command line comes later
 
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
@@ -47,16 +47,30 @@ def child_preexec(launcher: int, on_parent_death: int = signal.SIGTERM,
         signal.signal(signal.SIGINT, sigint)
         # The launcher holds them back while it forks (held); the child must not.
         signal.pthread_sigmask(signal.SIG_UNBLOCK, STOPPING)
-        # If the launcher dies before B's bridge has met its own (so B cannot learn of it
-        # from the bridge), the kernel sends B that signal, which B ends on cleanly.
-        try:
-            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, on_parent_death, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-        if os.getppid() != launcher:  # it died already, before prctl took
-            os._exit(1)
+        _end_with(launcher, on_parent_death)
 
     return prepare
+
+
+def _end_with(launcher: int, on_parent_death: int = signal.SIGTERM) -> None:
+    """If ``launcher`` (our parent) dies before B's bridge has met its own (so B cannot
+    learn of it from the bridge), the kernel sends us ``on_parent_death``, which B ends on
+    cleanly; if it is gone already, before prctl took, we end now."""
+    try:
+        ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, on_parent_death, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != launcher:
+        os._exit(1)
+
+
+def watch_launcher() -> None:
+    """In B spawned ahead (``snarpy.early``), first thing: what ``child_preexec`` does in
+    a child before it runs, for the launcher its environment names (taken out of it, so
+    that B's own children are not told)."""
+    launcher = os.environ.pop(early.LAUNCHER_ENV, None)
+    if launcher is not None and launcher.isdigit():
+        _end_with(int(launcher))
 
 
 # In a process that has loaded process B's modules already (a sweep's warm run:
@@ -208,11 +222,17 @@ class EarlyLower:
     process end first, B reads the end of its stdin and exits, having done nothing."""
 
     def __init__(self, label: Sequence[str] = ()) -> None:
-        self.stderr = tempfile.TemporaryFile()
         self.sent = False
-        # the label (the command it is for) only tells ps, and the tests, whose it is
-        command = [sys.executable, "-m", "snarpy.sim", ARGS_ON_STDIN, *label]
         self.proc: subprocess.Popen | Forked | None = None
+        ahead = early.take(label)  # spawned in our first milliseconds (snarpy.early)
+        if ahead is not None:
+            pid, stdin, stderr, command = ahead
+            self.stderr: BinaryIO = os.fdopen(stderr, "w+b")
+            self.proc = Forked(pid, os.fdopen(stdin, "wb"), command)
+            return
+        self.stderr = tempfile.TemporaryFile()
+        # the label (the command it is for) only tells ps, and the tests, whose it is
+        command = early.command(label)
         try:
             with held():  # a Ctrl-C comes once self.proc is known, for close() to stop
                 if warm_lower is not None and threading.active_count() == 1:

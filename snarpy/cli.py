@@ -104,17 +104,19 @@ def _run(args: argparse.Namespace) -> int:
 
     The lower brain's process starts first, before the launcher and the agent load: its
     own loading (pybullet, numpy, the SAL) is the longer, and runs meanwhile on the other
-    core. It is called off if the run never gets that far (a bad agent or world: checking
-    them needs them loaded); a Ctrl-C or SIGTERM from its start on ends the run as one
-    once the run is on does (``main``: one line, 130 or 143).
+    core. ``python -m snarpy`` and the ``snarpy`` command spawn it in their first
+    milliseconds (``snarpy.early``), and ``EarlyLower`` here takes that one. It is called
+    off if the run never gets that far (a bad option, agent or world); a Ctrl-C or SIGTERM
+    from its start on ends the run as one once the run is on does (``main``: one line,
+    130 or 143).
     """
     from snarpy.children import EarlyLower
     from snarpy.options import check_duration, check_out_dir, check_port, check_seed
     from snarpy.signals import Signals
 
-    # what needs nothing loaded is checked before any process starts (Run.checked checks
-    # it again, with the rest); what needs the agent or the world loaded is checked while
-    # B loads, and B, which has then opened and written nothing, is called off
+    # what needs nothing loaded is checked first (Run.checked checks it again, with the
+    # rest); what needs the agent or the world loaded is checked while B loads; a run that
+    # fails either calls B off, which has then opened and written nothing
     check_duration(args.duration)
     check_seed(args.seed)
     check_port(args.view_port, "--view-port")
@@ -409,10 +411,16 @@ def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
 
 
 def entry() -> None:
-    """The ``snarpy`` command: ``main``, then out without the interpreter's teardown."""
+    """The ``snarpy`` command: ``main``, then out without the interpreter's teardown; a
+    lower brain spawned ahead that no run took is called off (``snarpy.early``)."""
+    from snarpy import early
     from snarpy.children import exit_now
 
-    exit_now(main())
+    try:
+        status = main()
+    finally:
+        early.call_off()
+    exit_now(status)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -428,11 +436,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"snarpy: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as stop:  # Ctrl-C, or the launcher's SIGTERM, before a run began
-        if getattr(stop, "ended", None) == "terminated":
-            print("snarpy: stopped by SIGTERM", file=sys.stderr)
-            return 143
-        print("snarpy: interrupted", file=sys.stderr)
-        return 130
+        from snarpy.signals import stopped
+
+        line, status = stopped(stop)
+        print(line, file=sys.stderr)
+        return status
 
 
 if __name__ == "__main__":

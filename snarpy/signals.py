@@ -58,6 +58,14 @@ class Signals:
             signal.signal(signum, handler)
 
 
+def stopped(stop: KeyboardInterrupt) -> tuple[str, int]:
+    """The one line ``snarpy`` says for a Ctrl-C or SIGTERM that stopped it before a run
+    began, and its exit status (130 or 143, as a shell reports them)."""
+    if getattr(stop, "ended", None) == "terminated":
+        return "snarpy: stopped by SIGTERM", 143
+    return "snarpy: interrupted", 130
+
+
 @contextmanager
 def held() -> Iterator[None]:
     """Hold Ctrl-C and SIGTERM back while a child is started: one that comes meanwhile is

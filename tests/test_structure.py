@@ -36,6 +36,7 @@ LAYER_OF = [
     ("snarpy.view", "view"),  # a run's pages: handed data by the runner and the launcher
     ("snarpy.errors", "base"), ("snarpy.resources", "base"), ("snarpy.options", "base"),
     ("snarpy.children", "base"),  # what every child process does; B started early
+    ("snarpy.early", "base"),  # B spawned in a run's first milliseconds
     ("snarpy.signals", "base"),  # Ctrl-C and SIGTERM, from before anything loads
     ("snarpy.agents", "base"), ("snarpy", "base"),
     ("brains", "PMLc"),  # the lower brain's brains: PMLc, and Pyro's Avoid over the SAL

@@ -11,6 +11,7 @@ import sys
 
 import pytest
 from run.conftest import processes
+from support import wait_until
 
 from snarpy.children import ARGS_ON_STDIN, EarlyLower, ended_how
 from snarpy.errors import SnarpyError
@@ -162,3 +163,72 @@ def test_what_needs_nothing_loaded_is_refused_before_b_starts(tmp_path, monkeypa
     assert cli.main(["run", "chacha", "--out", str(tmp_path / "o"), *bad]) == 2
     assert capsys.readouterr().err.startswith(f"snarpy: error: {bad[0]}")
     assert started == []
+
+
+# -- B spawned in the launcher's first milliseconds (snarpy.early) ---------------------------
+
+
+def test_only_a_run_that_starts_its_lower_brain_here_spawns_one_ahead():
+    from snarpy import early
+
+    assert early.wanted(["run", "avoid", "--out", "x"])
+    assert not any(early.wanted(argv) for argv in (
+        ["run"], ["brain", "Avoid"], ["sweep", "plan.toml"], ["run", "avoid", "--help"],
+        ["run", "avoid", "--view"], ["run", "avoid", "--connect=tcp://127.0.0.1:5555"]))
+
+
+def test_the_early_lower_brain_takes_the_one_spawned_ahead_and_runs_it(tmp_path):
+    from snarpy import early
+
+    out = tmp_path / "out"
+    argv = ["run", "avoid", "--out", str(out)]
+    early.start(argv)
+    ahead = [pid for pid, cmd in processes().items() if f"--out {out}" in cmd]
+    assert len(ahead) == 1
+    lower = EarlyLower(["snarpy", *argv])
+    assert lower.proc.pid == ahead[0]  # taken, not started anew
+    lower.send(["Avoid", "--duration", "1", "--out", str(out)])
+    assert lower.proc.wait(timeout=120) == 0, lower.stderr.seek(0) or lower.stderr.read()
+    assert json.loads((out / "summary.json").read_text())["sim_seconds"] == 1.0
+    lower.stderr.close()
+
+
+def test_one_spawned_ahead_for_another_command_line_or_for_nobody_is_called_off(tmp_path):
+    from snarpy import early
+
+    def running(marker: str) -> list[int]:
+        return [pid for pid, cmd in processes().items() if marker in cmd]
+
+    early.start(["run", "avoid", "--out", str(tmp_path / "a")])
+    assert running(str(tmp_path / "a"))
+    lower = EarlyLower(["snarpy", "run", "avoid", "--out", str(tmp_path / "b")])
+    try:
+        assert not running(str(tmp_path / "a"))  # called off: the one asked for is started
+        assert running(str(tmp_path / "b"))
+    finally:
+        lower.close()
+    early.start(["run", "avoid", "--out", str(tmp_path / "c")])
+    early.call_off()
+    assert not running(str(tmp_path / "c"))
+    assert list(tmp_path.iterdir()) == []  # none of them wrote anything
+
+
+def test_one_spawned_ahead_ends_when_its_launcher_dies_before_sending_anything(tmp_path):
+    out = tmp_path / "out"
+    code = ("import os, time\n"
+            "from snarpy import early\n"
+            f"early.start(['run', 'avoid', '--out', {str(out)!r}])\n"
+            "time.sleep(0.3)\n"
+            "os._exit(0)  # dead: no call-off, no end of its pipe but the kernel's\n")
+    subprocess.run([sys.executable, "-c", code], timeout=60, check=True)
+    assert wait_until(lambda: not any(str(out) in c for c in processes().values()), 60)
+    assert not out.exists()
+
+
+def test_a_run_that_fails_its_checks_leaves_no_lower_brain_behind(tmp_path):
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "snarpy", "run", "avoid", "--duration", "-1",
+                           "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "--duration" in done.stderr
+    assert not any(str(out) in c for c in processes().values())
+    assert not out.exists()
