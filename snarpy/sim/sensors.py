@@ -142,6 +142,8 @@ class RangeArray:
     def read(self, beams: Sequence[int]) -> None:
         """Make sure ``beams`` (indices) hold this tick's readings: those not yet cast
         this tick are cast, together."""
+        if not isinstance(beams, (tuple, range)):
+            beams = tuple(beams)  # a list, say: kept as what was asked for, so hashable
         if beams not in self._asked:
             self._asked[beams] = None
         cast = self._cast

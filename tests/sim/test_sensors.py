@@ -209,3 +209,7 @@ def test_a_beam_read_last_tick_only_is_cast_once_more_and_then_forgotten(sim):
     s.robot.sense()
     s.robot.range["front"]  # 0 was not asked for last tick: not cast now
     assert (array.batches, array._cast[0]) == (4, False)
+    array.read([0, 15])  # any sequence of beams will do
+    s.robot.sense()
+    s.robot.range["front"]
+    assert array._cast == [i in (0, 3, 4, 15) for i in range(16)]
