@@ -374,7 +374,8 @@ class World:
         self.spec, self.client, self.time_step = spec, client, time_step
         self._step_simulation = p.stepSimulation  # bound once: step() is the hottest call
         cid = {"physicsClientId": client}
-        p.resetSimulation(**cid)
+        if p.getNumBodies(**cid):  # a new client is empty already: 6 ms of a run's start
+            p.resetSimulation(**cid)
         p.setGravity(0, 0, -9.81, **cid)
         p.setPhysicsEngineParameter(
             fixedTimeStep=time_step, numSolverIterations=solver_iterations, numSubSteps=0, **cid

@@ -183,3 +183,20 @@ def test_the_trajectory_picture_paints_obstacles_in_their_colours(tmp_path):
     for name in ("red", "green", "blue", "yellow", "purple"):
         rgb = [round(255 * c) for c in colours.PALETTE[name]]
         assert (abs(pixels - rgb).max(axis=1) <= 2).sum() > 50, name
+
+
+def test_a_world_built_in_a_used_client_starts_from_an_empty_one():
+    """A new client is not reset (it is empty: a run's start saves the reset), a used one
+    is: the second world holds its own floor and obstacles only, with its own settings."""
+    client = connect()
+    try:
+        first = World(load_world("walls"), client)
+        p.setGravity(0, 0, 5.0, physicsClientId=client)
+        second = World(load_world("empty"), client, time_step=0.01)
+        assert p.getNumBodies(physicsClientId=client) == 1 + len(second.spec.obstacles)
+        assert p.getBodyUniqueId(0, physicsClientId=client) == second.floor_id
+        engine = p.getPhysicsEngineParameters(physicsClientId=client)
+        assert engine["gravityAccelerationZ"] == -9.81 and engine["fixedTimeStep"] == 0.01
+        assert len(first.spec.obstacles) > 0
+    finally:
+        disconnect(client)
