@@ -19,7 +19,6 @@ import select
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Callable, Sequence
@@ -230,6 +229,8 @@ class EarlyLower:
             self.stderr: BinaryIO = os.fdopen(stderr, "w+b")
             self.proc = Forked(pid, os.fdopen(stdin, "wb"), command)
             return
+        import tempfile  # the launcher's side only: B need not load it
+
         self.stderr = tempfile.TemporaryFile()
         # the label (the command it is for) only tells ps, and the tests, whose it is
         command = early.command(label)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import tempfile
 from pathlib import Path
 
 from snarpy.errors import SnarpyError
@@ -61,6 +60,8 @@ def check_out_dir(out: str | Path) -> Path:
         if place.exists() and not place.is_dir():
             what = "is a file" if place == path else f"lies under {place}, which is a file"
             raise SnarpyError(f"--out {out} {what}, not a directory")
+    import tempfile  # here, not at the top: the lower brain loads this module too
+
     try:
         path.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path, prefix=".snarpy-check-"):

@@ -11,8 +11,8 @@ lands in site-packages, so each lookup tries both places rather than trusting
 
 from __future__ import annotations
 
-import importlib.resources
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 from snarpy.errors import SnarpyError
@@ -21,17 +21,19 @@ _PACKAGE_DIR = Path(__file__).resolve().parent
 _CHECKOUT = _PACKAGE_DIR.parent
 
 
-def _candidates(relative: str) -> list[Path]:
-    places = []
+def _candidates(relative: str) -> Iterator[Path]:
+    """Where ``relative`` may be, in order: the checkout, beside this file, where the
+    installed package says (asked last: importlib.resources costs a run's start 10 ms)."""
     if (_CHECKOUT / "pyproject.toml").is_file():
-        places.append(_CHECKOUT / relative)
-    places.append(_PACKAGE_DIR / relative)
+        yield _CHECKOUT / relative
+    yield _PACKAGE_DIR / relative
+    import importlib.resources
+
     try:
         installed = importlib.resources.files("snarpy") / relative
-        places.append(Path(str(installed)))
     except (ModuleNotFoundError, TypeError):
-        pass
-    return places
+        return
+    yield Path(str(installed))
 
 
 def data_dir(kind: str) -> Path:

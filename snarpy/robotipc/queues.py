@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import os
 import resource
-import secrets
 import weakref
 from pathlib import Path
 
@@ -175,6 +174,8 @@ def unlink_queues(*names: str) -> None:
 def fresh_queue_ids(prefix: str = DEFAULT_PREFIX) -> tuple[int, int]:
     """Two queue identifiers (q, q + 1) for a new run: random, so nobody can guess them
     and make the queues first, and unused now (drawn again on a clash)."""
+    import secrets  # here: its hmac loads OpenSSL, 10 ms of a lower brain's start otherwise
+
     for _ in range(100):
         q1 = _LOWEST_ID + 2 * secrets.randbelow(_ID_PAIRS)
         if all(_is_ours(queue_name(q, prefix)) is None for q in (q1, q1 + 1)):

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import re
-from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +38,8 @@ _EXTRA = re.compile(re.escape(_BLOCK.format("run-extra")) + "(.*?)</script>", re
 
 
 def _asset(name: str) -> str:
+    from importlib.resources import files  # when a page is written: not at every start
+
     return (files("snarpy.view") / "page" / name).read_text(encoding="utf-8")
 
 

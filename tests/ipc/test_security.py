@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 import pwd
 import resource
+import secrets
 import subprocess
 import sys
 
@@ -17,7 +18,6 @@ from support import queue_exists
 
 from snarpy import robotipc
 from snarpy.errors import SnarpyError
-from snarpy.robotipc import queues
 
 BACKENDS = ["mqi", "direct"]
 needs_root = pytest.mark.skipif(os.geteuid() != 0, reason="dropping to another user needs root")
@@ -119,7 +119,7 @@ def test_fresh_queue_ids_move_away_from_queues_someone_made(prefix, planted, mon
     planted.append(f"/{prefix}.{1000 + 2 * 7 + 1}")
     make_as_nobody(*planted)
     draws = iter([7, 9])
-    monkeypatch.setattr(queues.secrets, "randbelow", lambda n: next(draws))
+    monkeypatch.setattr(secrets, "randbelow", lambda n: next(draws))  # what queues draws with
     assert robotipc.fresh_queue_ids(prefix) == (1018, 1019)
     assert untouched(planted[0])
 
