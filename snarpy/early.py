@@ -9,11 +9,12 @@ lower brain here; ``EarlyLower`` then takes it (``take``) instead of starting on
 ``call_off`` ends one nobody took (a run that failed its checks, ``--help``).
 
 B is spawned as ``EarlyLower`` would start it: its stdin a pipe that brings its command
-line, its stdout nothing, its stderr a memory file the launcher reads should it fail, a
-process group of its own, SIGINT (and SIGPIPE, SIGXFSZ) at their defaults and no signal
-blocked. What ``EarlyLower`` does in the child before B runs (the kernel's SIGTERM
-should the launcher die) B does itself, first thing, told its launcher by
-``SNARPY_LAUNCHER`` (``snarpy.children.watch_launcher``).
+line, its stdout nothing, its stderr a memory file the launcher reads should it fail, no
+other descriptor of the launcher's (as Popen's ``close_fds``), a process group of its
+own, SIGINT (and SIGPIPE, SIGXFSZ) at their defaults and no signal blocked. What
+``EarlyLower`` does in the child before B runs (the kernel's SIGTERM should the launcher
+die) B does itself, first thing, told its launcher by ``SNARPY_LAUNCHER``
+(``snarpy.children.watch_launcher``).
 """
 
 from __future__ import annotations
@@ -57,12 +58,15 @@ def start(argv: Sequence[str]) -> None:
         stderr = os.memfd_create("snarpy-lower-stderr")
         fds.append(stderr)
         line = command(["snarpy", *argv])
+        actions = [(os.POSIX_SPAWN_DUP2, read, 0),
+                   (os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
+                   (os.POSIX_SPAWN_DUP2, stderr, 2)]
+        # as Popen's close_fds: none of what our own parent handed down reaches B
+        actions += [(os.POSIX_SPAWN_CLOSE, fd) for fd in _inherited()]
         with held():  # a Ctrl-C meanwhile comes once B is known, for call_off to end it
             pid = os.posix_spawn(
                 sys.executable, line, {**os.environ, LAUNCHER_ENV: str(os.getpid())},
-                file_actions=[(os.POSIX_SPAWN_DUP2, read, 0),
-                              (os.POSIX_SPAWN_OPEN, 1, os.devnull, os.O_WRONLY, 0),
-                              (os.POSIX_SPAWN_DUP2, stderr, 2)],
+                file_actions=actions,
                 setpgroup=0, setsigmask=(),
                 setsigdef=(signal.SIGINT, signal.SIGPIPE, signal.SIGXFSZ))
             _ahead = (pid, write, stderr, line)
@@ -71,6 +75,19 @@ def start(argv: Sequence[str]) -> None:
             os.close(fd)
         return
     os.close(read)
+
+
+def _inherited() -> list[int]:
+    """Our descriptors above 2 that a program we start would inherit."""
+    found = []
+    for name in os.listdir("/proc/self/fd"):
+        fd = int(name)
+        try:
+            if fd > 2 and os.get_inheritable(fd):
+                found.append(fd)
+        except OSError:  # the listing's own descriptor, closed by now
+            pass
+    return found
 
 
 def take(label: Sequence[str]) -> tuple[int, int, int, list[str]] | None:

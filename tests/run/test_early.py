@@ -232,3 +232,31 @@ def test_a_run_that_fails_its_checks_leaves_no_lower_brain_behind(tmp_path):
     assert done.returncode == 2 and "--duration" in done.stderr
     assert not any(str(out) in c for c in processes().values())
     assert not out.exists()
+
+
+def test_one_spawned_ahead_inherits_none_of_its_launchers_own_descriptors(tmp_path):
+    """As a child started by Popen (close_fds): a descriptor the launcher was handed by its
+    own parent does not reach B."""
+    out = tmp_path / "out"
+    read, write = os.pipe()
+    code = ("import json, os\n"
+            "from snarpy import early\n"
+            f"early.start(['run', 'avoid', '--out', {str(out)!r}])\n"
+            "pid, links = early._ahead[0], []\n"
+            "for fd in os.listdir(f'/proc/{pid}/fd'):\n"
+            "    try:\n"
+            "        links.append(os.readlink(f'/proc/{pid}/fd/{fd}'))\n"
+            "    except OSError:\n"
+            "        pass\n"
+            "print(json.dumps(links), flush=True)\n"
+            "early.call_off()\n")
+    ours = f"pipe:[{os.fstat(write).st_ino}]"
+    try:
+        done = subprocess.run([sys.executable, "-c", code], pass_fds=(write,),
+                              capture_output=True, text=True, timeout=60)
+    finally:
+        os.close(read)
+        os.close(write)
+    assert done.returncode == 0, done.stderr
+    links = json.loads(done.stdout)
+    assert links and ours not in links
