@@ -86,7 +86,12 @@ def foreign_brains() -> dict[str, list[str]]:
 
 
 def startup(tmp: Path, times: int = 5) -> dict[str, float]:
-    """The 1-robot-second run's wall time against the import floor (medians, seconds)."""
+    """The 1-robot-second run's wall time against the import floor (medians, seconds).
+    snarpy's bytecode is written first, as ``make`` does (``make compiled``): where
+    PYTHONDONTWRITEBYTECODE is set, a run would otherwise compile its modules every time."""
+    root = Path(__file__).resolve().parent.parent
+    subprocess.run([sys.executable, "-m", "compileall", "-q",
+                    *(str(root / d) for d in ("snarpy", "brains", "examples"))], check=True)
     snarpy = [sys.executable, "-m", "snarpy", "run", "avoid", "--duration", "1"]
     floor = [sys.executable, "-c", "import pybullet, numpy"]
     runs, floors = [], []
