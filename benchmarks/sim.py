@@ -47,6 +47,8 @@ import os
 import platform
 import statistics
 import time
+from collections.abc import Iterator
+from typing import Any
 
 
 def avoid_runs(seconds: float) -> list[dict]:
@@ -86,15 +88,9 @@ def recording_avoid(moves: list[tuple[float, float]]) -> type:
 def physics_along(moves: list[tuple[float, float]]) -> tuple[float, object]:
     """Physics alone along an Avoid run's path: its wheel commands, one a tick, and the
     tick's physics steps, nothing else; the speed, and where the robot ended."""
-    from snarpy.sim.bullet import connect, disconnect
     from snarpy.sim.clock import TICK
-    from snarpy.sim.robots.pioneer import Pioneer
-    from snarpy.sim.world import World, load_world
 
-    client = connect()
-    try:
-        world = World(load_world("walls"), client)
-        robot = Pioneer(world)
+    with pioneer_in("walls") as (world, robot):
         per_tick = max(1, round(TICK / world.time_step))
         start = time.perf_counter()
         for translate, rotate in moves:
@@ -103,25 +99,30 @@ def physics_along(moves: list[tuple[float, float]]) -> tuple[float, object]:
                 world.step()
         wall = time.perf_counter() - start
         return len(moves) * per_tick * world.time_step / wall, robot.pose
-    finally:
-        disconnect(client)
 
 
 def physics_alone(seconds: float) -> float:
-    from snarpy.sim.bullet import connect, disconnect
-    from snarpy.sim.robots.pioneer import Pioneer
-    from snarpy.sim.world import World, load_world
-
-    client = connect()
-    try:
-        world = World(load_world("walls"), client)
-        robot = Pioneer(world)
+    with pioneer_in("walls") as (world, robot):
         robot.move(0.3, 0.3)
         steps = round(seconds / world.time_step)
         start = time.perf_counter()
         for _ in range(steps):
             world.step()
         return steps * world.time_step / (time.perf_counter() - start)
+
+
+@contextlib.contextmanager
+def pioneer_in(world_name: str) -> Iterator[tuple[Any, Any]]:
+    """A new physics client with the bundled world ``world_name`` and a Pioneer in it,
+    disconnected afterwards."""
+    from snarpy.sim.bullet import connect, disconnect
+    from snarpy.sim.robots.pioneer import Pioneer
+    from snarpy.sim.world import World, load_world
+
+    client = connect()
+    try:
+        world = World(load_world(world_name), client)
+        yield world, Pioneer(world)
     finally:
         disconnect(client)
 
@@ -130,14 +131,7 @@ def sensing_tick_us(ticks: int = 2000) -> dict[str, float]:
     """Median µs of one sensing tick as Avoid reads it (``sensing_tick_us``: the tick's
     start and its three groups, 6 of the 16 sonars) and of the whole ring
     (``sensing_ring_us``: all 16, what a recorder of every reading pays), from a few poses."""
-    from snarpy.sim.bullet import connect, disconnect
-    from snarpy.sim.robots.pioneer import Pioneer
-    from snarpy.sim.world import World, load_world
-
-    client = connect()
-    try:
-        world = World(load_world("walls"), client)
-        robot = Pioneer(world)
+    with pioneer_in("walls") as (world, robot):
         robot.move(0.3, 0.3)
         avoid, ring = [], []
         for i in range(ticks):  # Avoid's ticks first, then the ring's: each tick reads as
@@ -154,20 +148,11 @@ def sensing_tick_us(ticks: int = 2000) -> dict[str, float]:
                 ring.append(time.perf_counter() - start)
         return {"sensing_tick_us": round(statistics.median(avoid) * 1e6, 1),
                 "sensing_ring_us": round(statistics.median(ring) * 1e6, 1)}
-    finally:
-        disconnect(client)
 
 
 def camera_costs(ticks: int = 200) -> dict[str, float]:
     """Median ms of one camera frame and of shade() on a new tick, from a few poses."""
-    from snarpy.sim.bullet import connect, disconnect
-    from snarpy.sim.robots.pioneer import Pioneer
-    from snarpy.sim.world import World, load_world
-
-    client = connect()
-    try:
-        world = World(load_world("colours"), client)
-        robot = Pioneer(world)
+    with pioneer_in("colours") as (world, robot):
         robot.move(0.0, 0.5)  # turning: each tick looks somewhere else
         frames, shades = [], []
         for i in range(ticks):
@@ -182,8 +167,6 @@ def camera_costs(ticks: int = 200) -> dict[str, float]:
                 shades.append(time.perf_counter() - start)
         return {"camera_frame_ms": round(statistics.median(frames) * 1e3, 2),
                 "shade_ms": round(statistics.median(shades) * 1e3, 2)}
-    finally:
-        disconnect(client)
 
 
 def agent_speeds() -> dict:
