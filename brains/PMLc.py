@@ -6,7 +6,8 @@ waiting is answered before the world moves on (one a step made each avoid step c
 ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanwhile and
 the runner steps again at once, so there a step answers one and the runner the rest; and
 since the runner waits for each directive there (``wait``), a step at a tick with nothing
-taken leaves the bridge alone (while PMLb sleeps, nothing comes: it waits for the OK).
+taken leaves the bridge alone. A directive that comes during a lockstep SLEEP waits until
+the sleep is over, so PMLb may say what it does next without waiting for the OK.
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -25,8 +26,9 @@ class PMLc(Brain):
         self.robotipc = d.Endpoint(self.options, finish=self.finish)
 
     def step(self):
-        if self.clock.gated and not self.robotipc.ahead:
-            return  # lockstep: the runner waits for the next directive, then steps again
+        if self.clock.gated and (self.clock.sleeping or not self.robotipc.ahead):
+            return  # lockstep: what comes during a SLEEP is done after it, in order; the
+            # runner waits for the next directive, then steps again
         while not self.finished and self.robotipc.query():
             was_sleeping = self.clock.sleeping
             self.processDirective()

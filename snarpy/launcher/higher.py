@@ -178,8 +178,11 @@ class KLBrain(HigherBrain):
     def start(self, run: Run, lower: LowerBrain, check: Check) -> None:
         self.bridge = robotipc.open_bridge(0, run.q1, run.q2, backend=run.backend,
                                            prefix=run.prefix, **run.link())
-        self.link = (pmlb.PMLb(self.bridge) if self.memory is None
-                     else self.memory.pmlb(self.bridge))
+        # in lockstep, sleeps are said without waiting for the OK; a lower brain elsewhere
+        # (--connect) keeps a clock of its own, which may be realtime: wait for each
+        lockstep = not run.realtime and run.remote is None
+        self.link = (pmlb.PMLb(self.bridge, lockstep=lockstep) if self.memory is None
+                     else self.memory.pmlb(self.bridge, lockstep=lockstep))
         _handshake(self.link, lower, check)
         pmlb.connect(self.link)
         # the lower brain's clock starts about when it first answers: in realtime the
@@ -211,7 +214,11 @@ class KLBrain(HigherBrain):
 
         try:
             record = self.kl.perform(self.agent.act, stop=stop)
+        except Exception:
+            link.settle()  # the robot's time is the time the KL slept, even so
+            raise
         except SystemExit as exit_:
+            link.settle()
             raise SnarpyError(f"an act of {self.name} called sys.exit({exit_.code}): a "
                               "primitive act ends by returning; the run was stopped") from None
         link.end()

@@ -25,7 +25,11 @@ Directives (higher to lower), and their replies (lower to higher)::
     SLEEP, <seconds>          let <seconds> (>= 0) of robot time pass, then reply OK.
                               In lockstep (the default) this is the only way simulated
                               time passes, so a seeded run repeats exactly; in realtime it
-                              is wall-clock time. One sleep at a time.
+                              is wall-clock time. One sleep at a time. In lockstep what
+                              comes during a sleep is carried out after it, in order, so
+                              a higher brain may say what it does next (its next
+                              question) without waiting for the OK, and think while the
+                              world moves; in realtime it is answered at once.
     POSEQ                     reply: "<x> <y> <heading>", metres and degrees
                               (counter-clockwise from +x).
     SHADEQ                    reply: the name of the dominant colour in the centre of the

@@ -36,7 +36,7 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from snarpy.kl import KL, Atom, Mol, Term, text
 from snarpy.kl.terms import number_name
@@ -113,9 +113,9 @@ class Memory:
         memory.watch_acts()
         return memory
 
-    def pmlb(self, bridge: robotipc.Bridge) -> RememberingPMLb:
+    def pmlb(self, bridge: robotipc.Bridge, lockstep: bool = False) -> RememberingPMLb:
         """A PMLb on ``bridge`` whose readings and sleeps this memory records."""
-        return RememberingPMLb(bridge, self)
+        return RememberingPMLb(bridge, self, lockstep=lockstep)
 
     def write(self, path: str | Path) -> dict[str, int]:
         """Write the KL's belief state to ``path``; returns figures for the summary."""
@@ -219,7 +219,7 @@ def _value_term(terms, value: object) -> Term:
 class RememberingPMLb(PMLb):
     """A PMLb whose range readings and sleeps go into a ``Memory`` as well."""
 
-    def __init__(self, bridge: robotipc.Bridge, memory: Memory, **kwargs: float) -> None:
+    def __init__(self, bridge: robotipc.Bridge, memory: Memory, **kwargs: Any) -> None:
         super().__init__(bridge, **kwargs)
         self.memory = memory
 

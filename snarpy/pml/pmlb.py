@@ -5,7 +5,11 @@ Each directive is a few robotipc messages, as in the paper (``MOVE``, translate,
 ``DISTANCEQ``, direction); the whole protocol is in ``snarpy/pml/directives.py``.
 Sleeping is a directive too (``SLEEP``, seconds, answered ``OK``): in lockstep the lower brain
 advances simulated time only then, so the higher brain's thinking costs no simulated
-time; in realtime mode it answers after that much wall-clock time.
+time; in realtime mode it answers after that much wall-clock time. A lockstep PMLb
+(``lockstep=True``, as the launcher makes it for a lockstep run) does not wait for the OK:
+it goes on thinking while the world moves and reads the OK with its next question, which
+the lower brain answers only after the sleep (directives are carried out in order), so
+every reading and the whole run are the same, and the two processes work at once.
 
 The camera's questions are the paper's example of PMLc work: ``ask_shade`` (``SHADEQ``:
 the closest shade of what the robot looks at) and ``ask_blob`` (``BLOBQ``, colour: where
@@ -17,6 +21,7 @@ launcher connected with ``connect``; a PMLb object can also be used directly.
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 
 from snarpy import robotipc
@@ -47,10 +52,13 @@ class PMLcError(directives.DirectiveError):
 class PMLb:
     """The higher brain's link to the robot, over one robotipc bridge (agent 0)."""
 
-    def __init__(self, bridge: robotipc.Bridge, step_seconds: float = STEP_SECONDS) -> None:
+    def __init__(self, bridge: robotipc.Bridge, step_seconds: float = STEP_SECONDS,
+                 lockstep: bool = False) -> None:
         self.bridge = bridge
         self.step_seconds = step_seconds
+        self.lockstep = lockstep  # sleeps are said, their OK read with what comes next
         self.slept = 0.0  # robot seconds this PMLb has slept: simulated time, in lockstep
+        self._owed = 0  # SLEEPs said whose OK is still to be read (0 or 1)
 
     def _say(self, messages: list[str]) -> None:
         self.bridge.send_all(messages)
@@ -61,6 +69,8 @@ class PMLb:
         called about five times a second until it comes (it may raise, to give up). The
         messages and the wait go to the bridge together (``Bridge.exchange``): with mqI,
         one hand-over to the helper instead of one round trip per message."""
+        if self._owed:
+            return self._replies(messages, 1)[0]  # the lower brain answers the sleep first
         wait = None if while_waiting is None else 0.2
         try:
             reply = self.bridge.exchange(messages, timeout=wait)
@@ -75,6 +85,16 @@ class PMLb:
         if refused is not None:
             raise PMLcError(f"the lower brain (PMLc) refused a directive: {refused}")
         return reply
+
+    def _replies(self, messages: list[str], count: int) -> list[str]:
+        """Say ``messages`` and return the ``count`` replies to them, after reading the OK
+        of each sleep still owed: one hand-over to the bridge for them all."""
+        owed, self._owed = self._owed, 0
+        replies = [self._checked(reply) for reply in
+                   self.bridge.receive_all(owed + count, sending=messages)]
+        for reply in replies[:owed]:
+            self._expect(directives.SLEEP, directives.OK, reply)
+        return replies[owed:]
 
     def _keep_waiting(self, while_waiting: Callable[[], None]) -> str:
         while True:
@@ -102,8 +122,8 @@ class PMLb:
         and answers, in order, but one hand-over to the bridge for them all (so in
         lockstep the same readings; in realtime, readings of one tick)."""
         questions = [m for direction in directions for m in directives.distanceq(direction)]
-        replies = self.bridge.receive_all(len(directions), sending=questions)
-        return [directives.read_distance(self._checked(reply)) for reply in replies]
+        return [directives.read_distance(reply)
+                for reply in self._replies(questions, len(directions))]
 
     def ask_shade(self) -> str:
         """The name of the dominant colour in the centre of the camera's view (red,
@@ -117,10 +137,30 @@ class PMLb:
 
     def sleep(self, seconds: float, after: list[str] | None = None) -> None:
         """Let ``seconds`` of robot time pass (simulated in lockstep, wall clock in realtime);
-        ``after``: the messages of a directive to say just before the SLEEP."""
+        ``after``: the messages of a directive to say just before the SLEEP. In lockstep
+        this returns at once, the OK owed (a sleep owed before is read first: one at a
+        time); a refused sleep is raised by the next question or sleep."""
         messages = directives.sleep(seconds)
-        self._expect(directives.SLEEP, directives.OK, self._ask([*(after or ()), *messages]))
+        said = [*(after or ()), *messages]
+        if self.lockstep:
+            if self._owed:
+                self._replies(said, 0)
+            else:
+                self.bridge.post(said)  # a peer gone meanwhile is heard of next time
+            self._owed = 1
+        else:
+            self._expect(directives.SLEEP, directives.OK, self._ask(said))
         self.slept += float(messages[1])
+
+    def settle(self, timeout: float = 5.0) -> None:
+        """Read the OK of a sleep still owed, so that the lower brain has slept it: when an
+        act has failed and the run ends, the robot's time is then the time the KL slept.
+        A lower brain that has gone, or does not answer within ``timeout`` wall seconds,
+        is left to the launcher."""
+        if self._owed:
+            self._owed = 0
+            with contextlib.suppress(robotipc.RobotIPCError):
+                self.bridge.receive(timeout=timeout)
 
     def basic_move_step(self, translate: float, rotate: float) -> None:
         """The paper's basic-move-step: start moving, wait ``step_seconds`` (0.25 s): the

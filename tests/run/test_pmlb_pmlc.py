@@ -143,3 +143,81 @@ def test_pmlb_speaks_the_papers_messages():
     assert link.ask_distance("left-front") == 1.5
     link.basic_move_step(0.1, -0.3)
     assert bridge.sent == ["DISTANCEQ", "left-front", "MOVE", "0.1", "-0.3", "SLEEP", "0.25"]
+
+
+def test_a_lockstep_pmlb_reads_a_sleeps_ok_with_what_it_asks_next():
+    bridge = ScriptedBridge("OK", "1.5", "OK", "OK", "BYE")
+    link = pmlb.PMLb(bridge, lockstep=True)
+    link.basic_move_step(0.5, 0.0)
+    assert bridge.replies == ["OK", "1.5", "OK", "OK", "BYE"]  # it went on at once
+    assert link.slept == 0.25
+    assert link.ask_distance("front") == 1.5  # the OK first, then the answer
+    link.sleep(0.5)
+    link.sleep(0.25)  # one sleep owed at a time: this one reads the one before's OK
+    assert bridge.replies == ["OK", "BYE"]
+    link.end()
+    assert bridge.replies == [] and link.slept == 1.0
+    assert bridge.sent == ["MOVE", "0.5", "0.0", "SLEEP", "0.25", "DISTANCEQ", "front",
+                           "SLEEP", "0.5", "SLEEP", "0.25", "END"]
+
+
+@pytest.mark.parametrize(("reply", "complaint"), [
+    ("ERROR no sleep today", "refused a directive: no sleep today"),
+    ("SURE", "SLEEP: unexpected answer 'SURE'"),
+])
+def test_a_lockstep_pmlb_raises_a_refused_sleep_with_its_next_question(reply, complaint):
+    link = pmlb.PMLb(ScriptedBridge(reply, "1.5"), lockstep=True)
+    link.sleep(0.25)
+    with pytest.raises(directives.DirectiveError, match=complaint):
+        link.ask_distance("front")
+    assert link.bridge.replies == []  # the answer that came after it was read too
+
+
+def _walk(prefix, out, lockstep):
+    """Poses and front readings of eight basic-move-steps, against a real lower brain."""
+    brain = LowerBrain(["--world", "walls", "--duration", "600", "--out", str(out),
+                        "--set", "q1=1", "--set", "q2=2", "--set", f"prefix={prefix}"])
+    bridge = robotipc.open_bridge(0, 1, 2, backend="mqi", prefix=prefix)
+    link = pmlb.PMLb(bridge, lockstep=lockstep)
+    try:
+        _handshake(link, brain)
+        seen = []
+        for rotate in (0.0, 0.3, 0.3, -0.3, 0.0, 0.0, 0.3, 0.0):
+            link.basic_move_step(0.5, rotate)
+            seen.append((link.ask_distance("front"), link.pose()))
+        link.end()
+        assert brain.proc.wait(timeout=30) == 0
+        return seen
+    finally:
+        bridge.shutdown()
+        brain.stop(timeout=10)
+        brain.close()
+
+
+def test_a_lockstep_pmlb_that_does_not_wait_for_the_ok_sees_what_a_waiting_one_sees(
+        prefix, tmp_path):
+    waiting = _walk(prefix, tmp_path / "waiting", lockstep=False)
+    going_on = _walk(prefix, tmp_path / "going-on", lockstep=True)
+    assert going_on == waiting
+    assert len({pose for _, pose in waiting}) == 8  # it moved at each step
+
+
+def test_settling_reads_the_sleep_owed_and_a_gone_peer_is_no_error():
+    bridge = ScriptedBridge("OK", "1.5")
+    link = pmlb.PMLb(bridge, lockstep=True)
+    link.settle()  # nothing owed: nothing read
+    assert bridge.replies == ["OK", "1.5"]
+    link.sleep(0.25)
+    link.settle()
+    assert bridge.replies == ["1.5"]
+    assert link.ask_distance("front") == 1.5  # no OK owed any more
+
+    class Gone(ScriptedBridge):
+        def receive(self, timeout=None) -> str:
+            raise robotipc.PeerGone("robotipc: the other brain is gone (exited)")
+
+    link = pmlb.PMLb(Gone(), lockstep=True)
+    link.sleep(0.25)
+    link.settle()  # the launcher tells why the run ended; settling only tried
+    with pytest.raises(robotipc.PeerGone):
+        link.ask_distance("front")

@@ -117,6 +117,23 @@ def test_the_halves_over_tcp_drive_the_very_run_one_launcher_drives(halves, tmp_
             == (tmp_path / "local" / "trajectory.csv").read_text())
 
 
+def test_a_realtime_lower_brain_over_tcp_is_driven_one_sleep_at_a_time(halves, tmp_path):
+    # the higher brain cannot see the far clock, so it waits for each sleep's OK (a
+    # lockstep PMLb would go on and ask mid-sleep, which a realtime lower brain answers)
+    endpoint = tcp()
+    lower = halves.start("lower", "--listen", endpoint, "--realtime",
+                         "--out", str(tmp_path / "lower"), "--json")
+    higher = halves.start("run", "avoid", "--connect", endpoint, "--duration", "2",
+                          "--out", str(tmp_path / "higher"), "--json")
+    status, out, err = ends(higher)
+    assert status == 0, err
+    assert json.loads(out)["primitive_acts"]["decidedirection"] == 8
+    status, out, err = ends(lower)
+    assert status == 0, err
+    theirs = json.loads(out)
+    assert theirs["ended"] == "END" and theirs["clock"] == "realtime"
+
+
 def test_the_halves_over_a_unix_socket_with_a_key(halves, tmp_path):
     key = tmp_path / "run.key"
     made = snarpy("key", str(key))

@@ -152,16 +152,21 @@ def test_a_stopped_run_says_so_and_keeps_its_acts(clean_after, start_run, sig, s
     assert (out / "trajectory.csv").is_file()
 
 
-def test_an_act_that_calls_sys_exit_is_a_message_and_a_summary(clean_after):
+@pytest.mark.parametrize(("leaving", "said"), [
+    ("sys.exit(3)", "called sys.exit(3)"), ("raise RuntimeError('no way on')", "no way on"),
+])
+def test_an_act_that_calls_sys_exit_is_a_message_and_a_summary(clean_after, leaving, said):
+    # the robot's time in the summary is the time the KL slept: PMLb's last sleep (not
+    # waited for, in lockstep) is over before the run ends
     agent = clean_after / "quitter.snepslog"
     agent.write_text("ActPlan(quitter, snsequence(step, snsequence(step, leave))).\n")
     (clean_after / "quitter.py").write_text(
         "import sys\nfrom snarpy.pml import primaction\nfrom snarpy.pml.pmlb import "
         "basic_move_step\n\n@primaction\ndef step(kl):\n    basic_move_step(0.2, 0.0)\n\n"
-        "@primaction\ndef leave(kl):\n    sys.exit(3)\n")
+        f"@primaction\ndef leave(kl):\n    {leaving}\n")
     out = clean_after / "out"
     line = one_line(snarpy("run", str(agent), "--out", str(out)))
-    assert "called sys.exit(3)" in line
+    assert said in line
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ended"] == "failed" and summary["primitive_acts"] == {"step": 2, "leave": 1}
     assert summary["sim_seconds"] == pytest.approx(0.5, abs=0.06)

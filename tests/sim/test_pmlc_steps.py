@@ -87,3 +87,30 @@ def test_in_lockstep_a_brain_that_does_not_gate_time_is_stepped_once_a_tick():
 
     summary = run_brain(Plain, world="empty", duration=0.5)
     assert summary["steps"] == [0, 2, 4, 6, 8]
+
+
+def test_in_lockstep_what_comes_during_a_sleep_is_done_after_it(sim):
+    # a higher brain may say its next question without waiting for the OK (a lockstep
+    # PMLb does): PMLc answers it once the world has moved, with readings from then
+    s = sim("walls")
+    clock = Clock(s.world.time_step, "lockstep", gated=True)
+    higher = Pipelining(["MOVE", "0.5", "0", "SLEEP", "0.25", "DISTANCEQ", "front"])
+    pmlc = load_brain("PMLc")(s.robot, clock, s.world, {"bridge": higher})
+    pmlc.setup()
+    s.robot.sense()
+    before = min(sensor.distance() for sensor in s.robot.range["front"])
+    for _ in range(3):  # the MOVE, the SLEEP, and a step while asleep
+        pmlc.wait(0.5)
+        pmlc.step()
+    assert clock.sleeping and higher.replies == []
+    assert pmlc.report()["directives"] == {"MOVE": 1, "SLEEP": 1}
+    while clock.sleeping:
+        s.robot.control()
+        s.world.step()
+        clock.advanced()
+    s.robot.sense()
+    pmlc.wait(0.5)
+    pmlc.step()
+    pmlc.teardown()
+    after = min(sensor.distance() for sensor in s.robot.range["front"])
+    assert higher.replies == ["OK", repr(after)] and after != before
