@@ -4,7 +4,7 @@
 import sys
 
 from snarpy import early
-from snarpy.signals import Signals, stopped
+from snarpy.signals import Signals, stop_within, stopped
 
 
 def main() -> None:
@@ -22,11 +22,20 @@ def main() -> None:
             from snarpy.cli import entry
 
             entry()
+        except Exception as error:  # a stop that came out of an import wrapped
+            stop = stop_within(error)
+            if stop is None:
+                raise
+            _stop(stop)
         except KeyboardInterrupt as stop:  # before snarpy.cli's main took it
-            early.call_off()
-            line, status = stopped(stop)
-            print(line, file=sys.stderr)
-            sys.exit(status)
+            _stop(stop)
+
+
+def _stop(stop: KeyboardInterrupt) -> None:
+    early.call_off()
+    line, status = stopped(stop)
+    print(line, file=sys.stderr)
+    sys.exit(status)
 
 
 if __name__ == "__main__":

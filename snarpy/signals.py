@@ -58,6 +58,18 @@ class Signals:
             signal.signal(signum, handler)
 
 
+def stop_within(error: BaseException) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM that ``error`` is, or that caused it: Python 3.11 wraps what a
+    class body's ``__set_name__`` raises in a RuntimeError, so a signal's raise in the
+    middle of an import can come out as one. None when no stop is in it."""
+    seen: BaseException | None = error
+    while seen is not None:
+        if isinstance(seen, KeyboardInterrupt):
+            return seen
+        seen = seen.__cause__
+    return None
+
+
 def stopped(stop: KeyboardInterrupt) -> tuple[str, int]:
     """The one line ``snarpy`` says for a Ctrl-C or SIGTERM that stopped it before a run
     began, and its exit status (130 or 143, as a shell reports them)."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 
@@ -260,3 +261,45 @@ def test_one_spawned_ahead_inherits_none_of_its_launchers_own_descriptors(tmp_pa
     assert done.returncode == 0, done.stderr
     links = json.loads(done.stdout)
     assert links and ours not in links
+
+
+class _WrappedStop(type(sys)):
+    """A snarpy.cli whose loading is cut by SIGTERM the way Python 3.11 wraps it when it
+    comes inside a class body's ``__set_name__``: a RuntimeError caused by the stop."""
+
+    def __getattr__(self, name):
+        from snarpy.signals import Interrupted
+
+        try:
+            raise Interrupted(signal.SIGTERM)
+        except Interrupted as stop:
+            raise RuntimeError("Error calling __set_name__ on 'cached_property'") from stop
+
+
+def test_a_stop_that_comes_out_of_an_import_wrapped_is_still_one_line(monkeypatch, capsys):
+    from snarpy import __main__ as entry_point
+    from snarpy import early
+
+    called_off = []
+    monkeypatch.setattr(sys, "argv", ["snarpy", "run", "avoid"])
+    monkeypatch.setattr(early, "wanted", lambda argv: True)
+    monkeypatch.setattr(early, "start", lambda argv: None)
+    monkeypatch.setattr(early, "call_off", lambda: called_off.append(True))
+    monkeypatch.setitem(sys.modules, "snarpy.cli", _WrappedStop("snarpy.cli"))
+    with pytest.raises(SystemExit) as ended:
+        entry_point.main()
+    assert ended.value.code == 143 and called_off == [True]
+    assert capsys.readouterr().err == "snarpy: stopped by SIGTERM\n"
+
+
+def test_an_error_with_no_stop_in_it_is_not_taken_for_one():
+    from snarpy.signals import Interrupted, stop_within
+
+    try:
+        try:
+            raise Interrupted(signal.SIGINT)
+        except Interrupted as stop:
+            raise RuntimeError("wrapped") from stop
+    except RuntimeError as error:
+        assert stop_within(error).ended == "interrupted"
+    assert stop_within(ValueError("a bug")) is None
