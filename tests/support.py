@@ -45,6 +45,19 @@ def queue_exists(name: str) -> bool:
         return False
 
 
+def processes() -> dict[int, tuple[int, str]]:
+    """Every process's parent and command line (its words joined by spaces), by pid."""
+    found = {}
+    for pid in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            cmd = open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode()
+            parent = int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        found[int(pid)] = (parent, cmd)
+    return found
+
+
 def wait_until(condition, timeout: float = 5.0) -> bool:
     """Poll ``condition`` until it is true or ``timeout`` seconds pass."""
     deadline = time.monotonic() + timeout

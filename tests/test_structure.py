@@ -38,6 +38,7 @@ LAYER_OF = [
     ("snarpy.children", "base"),  # what every child process does; B started early
     ("snarpy.early", "base"),  # B spawned in a run's first milliseconds
     ("snarpy.signals", "base"),  # Ctrl-C and SIGTERM, from before anything loads
+    ("snarpy.placement", "base"),  # a run's two sides on CPUs of their own
     ("snarpy.agents", "base"), ("snarpy", "base"),
     ("brains", "PMLc"),  # the lower brain's brains: PMLc, and Pyro's Avoid over the SAL
     ("examples", "agents"),  # the agents' PMLa modules

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from snarpy import robotipc
+from snarpy import placement, robotipc
 from snarpy.children import EarlyLower
 from snarpy.errors import SnarpyError
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
@@ -86,6 +86,7 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
 
     with Signals() as signals:
         lower = watch = None
+        give_back = None
         try:
             watch = AgentWatch(run.replay, run.view, run.view_port, {"agent": run.name}, say,
                                **({"unseen": brain.unseen} if brain.unseen else {}))
@@ -100,6 +101,8 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
                          else LowerBrain(run.lower_args(brain.lower_duration(run)),
                                          gated=gated, brain=brain.lower_brain,
                                          feed_fd=watch.feed_fd, early=early))
+            if run.remote is None:  # each side on CPUs of its own (snarpy.placement)
+                give_back = placement.place_sides(lower.proc.pid)
             if gated:
                 brain.prepare(run)
             watch.observe(brain.observe)
@@ -113,6 +116,8 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
         finally:
             signals.quiet = True
             brain.close()
+            if give_back is not None:
+                give_back()
             if lower is not None:
                 lower.stop(timeout=5)
                 lower.close()

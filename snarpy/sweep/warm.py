@@ -29,6 +29,7 @@ import sys
 import tempfile
 import threading
 
+from snarpy import placement
 from snarpy.children import child_preexec, until_gone
 
 
@@ -67,8 +68,9 @@ class Warm:
         self._started: list[WarmRun] = []
         self._replied = threading.Condition(self._lock)
         self.stderr = tempfile.TemporaryFile()  # why it died, should it
-        # no pool of BLAS threads in a process that forks (unless the user chose one)
-        env = {"OPENBLAS_NUM_THREADS": "1", **os.environ}
+        # no pool of BLAS threads in a process that forks (unless the user chose one); runs
+        # side by side leave their CPUs to the scheduler (snarpy.placement)
+        env = {"OPENBLAS_NUM_THREADS": "1", **os.environ, placement.OFF: "0"}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "snarpy.sweep.warm_process"], stdin=subprocess.PIPE,
             stdout=subprocess.PIPE, stderr=self.stderr, env=env,

@@ -12,22 +12,9 @@ import sys
 import textwrap
 
 import pytest
-from support import wait_until
+from support import processes, wait_until
 
 from snarpy.sweep.warm import Warm
-
-
-def _processes() -> dict[int, tuple[int, str]]:
-    """Every process's parent and command line, by pid."""
-    found = {}
-    for pid in filter(str.isdigit, os.listdir("/proc")):
-        try:
-            cmd = open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode()
-            parent = int(open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()[1])
-        except (OSError, IndexError, ValueError):
-            continue
-        found[int(pid)] = (parent, cmd)
-    return found
 
 
 @pytest.fixture
@@ -61,7 +48,7 @@ def _long_run(place, warm, name: str):
 
 
 def _b_of(run_pid: int, out) -> list[int]:
-    return [pid for pid, (parent, cmd) in _processes().items()
+    return [pid for pid, (parent, cmd) in processes().items()
             if parent == run_pid and " -m snarpy.sim --args-on-stdin " in cmd
             and str(out) in cmd]
 
@@ -70,14 +57,14 @@ def _going(run_pid: int, out) -> bool:
     """Whether the run is on: its B, released, has started its mqI helper."""
     bs = _b_of(run_pid, out)
     return bool(bs) and any(parent == bs[0] and "/bin/mqi " in cmd
-                            for parent, cmd in _processes().values())
+                            for parent, cmd in processes().values())
 
 
 def test_a_warm_run_is_named_as_its_command_and_its_b_is_forked_from_it(place, warm):
     out, run = _long_run(place, warm, "named")
     try:
         assert wait_until(lambda: _going(run.pid, out), timeout=60)  # B: the run's own child
-        parent, cmd = _processes()[run.pid]
+        parent, cmd = processes()[run.pid]
         assert parent == warm.proc.pid
         assert cmd.startswith(f"{sys.executable} -m snarpy run avoid --duration 100000 ")
         # B was forked, not started afresh: its command line is a title (one string),
@@ -93,6 +80,23 @@ def test_a_warm_run_is_named_as_its_command_and_its_b_is_forked_from_it(place, w
     assert run.wait(timeout=60) == 130
     summary = json.loads((out / "summary.json").read_text())
     assert summary["ended"] == "interrupted" and summary["agent_file"].endswith("avoid.snepslog")
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two CPUs or more")
+def test_a_warm_run_leaves_its_cpus_to_the_scheduler(place, warm):
+    # runs side by side would pile their halves onto the same CPUs (snarpy.placement)
+    out, run = _long_run(place, warm, "unplaced")
+    try:
+        assert wait_until(lambda: _going(run.pid, out), timeout=60)
+        [b] = _b_of(run.pid, out)
+        helpers = [pid for pid, (parent, cmd) in processes().items()
+                   if parent in (run.pid, b) and "/bin/mqi " in cmd]
+        assert len(helpers) == 2
+        for pid in (run.pid, b, *helpers):
+            assert os.sched_getaffinity(pid) == os.sched_getaffinity(0), pid
+    finally:
+        run.send_signal(signal.SIGINT)
+    assert run.wait(timeout=60) == 130
 
 
 def test_a_short_warm_run_writes_what_a_cold_one_does(place, warm):
@@ -168,9 +172,9 @@ def test_a_warm_run_killed_is_a_failed_row_saying_so(place, warm, monkeypatch):
     rows = []
     worker = threading.Thread(target=lambda: rows.append(task.run_one(run, "killing")))
     worker.start()
-    assert wait_until(lambda: [pid for pid, (parent, _) in _processes().items()
+    assert wait_until(lambda: [pid for pid, (parent, _) in processes().items()
                                if parent == warm.proc.pid], timeout=60)
-    launcher = next(pid for pid, (parent, _) in _processes().items()
+    launcher = next(pid for pid, (parent, _) in processes().items()
                     if parent == warm.proc.pid)
     assert wait_until(lambda: _going(launcher, place.path / "killed"), timeout=60)
     os.kill(launcher, signal.SIGKILL)

@@ -1,0 +1,85 @@
+"""``snarpy run`` keeps each side of a run on CPUs of its own (``snarpy.placement``): the
+lower brain and its mqI helper on one half of what the launcher may use, the higher brain
+and its helper on the other, for the run's length; ``SNARPY_PIN=0`` and a sweep's runs
+leave the scheduler all of them."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+from support import processes
+
+from snarpy import placement
+from snarpy.launcher import run_agent
+
+CPUS = os.sched_getaffinity(0)
+two_or_more = pytest.mark.skipif(len(CPUS) < 2, reason="needs two CPUs or more to split")
+
+
+def _sides() -> dict[str, set[int]]:
+    """The CPUs of this process, its helper, its process B and B's helper, as now."""
+    table = processes()
+    kids = [(pid, cmd) for pid, (parent, cmd) in table.items() if parent == os.getpid()]
+    [b] = [pid for pid, cmd in kids if " snarpy.sim " in cmd or "-m snarpy.sim" in cmd]
+    [ours] = [pid for pid, cmd in kids if "/bin/mqi " in cmd]
+    [theirs] = [pid for pid, (parent, cmd) in table.items()
+                if parent == b and "/bin/mqi " in cmd]
+    return {"higher": os.sched_getaffinity(0), "higher's helper": os.sched_getaffinity(ours),
+            "lower": os.sched_getaffinity(b), "lower's helper": os.sched_getaffinity(theirs)}
+
+
+def _run(prefix, tmp_path) -> list[dict[str, set[int]]]:
+    seen = []
+    run_agent("avoid", duration=5, prefix=prefix, out_dir=tmp_path / "run",
+              progress=lambda *_: seen.append(_sides()))
+    assert seen, "the run never said how it was going"
+    return seen
+
+
+@two_or_more
+def test_each_side_of_a_run_has_its_own_half_of_the_cpus_and_they_are_given_back(
+    prefix, tmp_path
+):
+    higher, lower = placement.halves()
+    assert higher and lower and not higher & lower and higher | lower == CPUS
+    for sides in _run(prefix, tmp_path):
+        assert sides == {"higher": higher, "higher's helper": higher,
+                         "lower": lower, "lower's helper": lower}
+    assert os.sched_getaffinity(0) == CPUS  # the launcher's thread has its own back
+
+
+def test_with_snarpy_pin_0_a_run_leaves_the_cpus_to_the_scheduler(prefix, tmp_path,
+                                                                  monkeypatch):
+    monkeypatch.setenv("SNARPY_PIN", "0")
+    assert placement.halves() is None
+    for sides in _run(prefix, tmp_path):
+        assert all(cpus == CPUS for cpus in sides.values()), sides
+
+
+def test_one_cpu_is_not_split():
+    os.sched_setaffinity(0, {min(CPUS)})
+    try:
+        assert placement.halves() is None
+        assert placement.place_sides(os.getpid())() is None  # nothing done, nothing to undo
+        assert os.sched_getaffinity(0) == {min(CPUS)}
+    finally:
+        os.sched_setaffinity(0, CPUS)
+
+
+@two_or_more
+def test_a_lower_brain_gone_or_a_system_that_refuses_leaves_the_run_as_it_was(monkeypatch):
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    placement.place_sides(gone.pid)()  # no process to place: nothing raised, all given back
+    assert os.sched_getaffinity(0) == CPUS
+
+    def refuse(pid, cpus):
+        raise PermissionError("not here")
+
+    monkeypatch.setattr(os, "sched_setaffinity", refuse)
+    give_back = placement.place_sides(os.getpid())  # a container that forbids it
+    assert os.sched_getaffinity(0) == CPUS
+    give_back()
