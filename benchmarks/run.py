@@ -7,7 +7,15 @@ translate, robotipc carries, PMLc acts. This runs both in the same world for the
 simulated time, alternately: ``snarpy run avoid`` (two processes, two mqI helpers, the
 bridge in lockstep) and ``snarpy brain Avoid`` (one process, the Pyro-style baseline),
 and reports simulated seconds per wall second for each, the ratio, and what each robot
-did (distance, collisions). Start-up (pybullet, the KL file) is included in both.
+did (distance, collisions). Each writes its summary, trajectory and picture, as the two
+commands do (the agent its replay page too, as ``run_agent`` does unless told not to;
+``snarpy brain`` writes one as well, ``run_brain`` does not). Start-up (pybullet, the KL
+file) is included in both, but not alike: the brain runs in this process, with numpy and
+pybullet loaded already, where the agent starts a process B, which loads them (0.3-0.4 s
+of a 3-second run here). So ``agent_to_brain_loop_ratio`` compares the two tick loops
+alone, each timed by the same runner (``x_real_time`` in each summary: B's loop for the
+agent), the steady speed an avoid step's cost sets; ``agent_to_brain_speed_ratio`` the
+whole calls.
 
 In the same run, with the same world, seeds and simulated time, the foreign higher
 brains drive the same PMLc: the Lisp avoid agent (SBCL), the Prolog one (SWI-Prolog) and
@@ -204,9 +212,18 @@ def main() -> None:
     print(json.dumps(result) if args.json else json.dumps(result, indent=2))
 
 
+def _speed(xs: list[float], loops: list[float], last: dict, *more: str) -> dict:
+    """A brain's figures: robot seconds a wall second, the whole call's and its tick
+    loop's (medians), and what its last run did."""
+    return {"x_real_time": round(statistics.median(xs), 1),
+            "loop_x_real_time": round(statistics.median(loops), 1),
+            **{key: last[key] for key in ("distance_m", "collisions", *more)}}
+
+
 def speeds(args: argparse.Namespace, tmp: Path) -> dict:
     """The agent, the brain, the asking brain and the foreign brains, alternately."""
     agent_x, brain_x, asking_x, ratios = [], [], [], []
+    agent_loop, brain_loop = [], []
     agent_last = brain_last = asking_last = None
     brains = foreign_brains()
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
@@ -222,7 +239,7 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         wall_a, agent_last = timed(run_agent, agent="avoid", world=args.world,
                                    duration=args.duration, seed=i, out_dir=tmp / f"agent{i}")
         wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
-                                   duration=args.duration, seed=i)
+                                   duration=args.duration, seed=i, out_dir=tmp / f"brain{i}")
         wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
                                     world=args.world, duration=args.duration, seed=i,
                                     out_dir=tmp / f"asking{i}")
@@ -230,6 +247,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         agent_x.append(agent_last["sim_seconds"] / wall_a)
         brain_x.append(brain_last["sim_seconds"] / wall_b)
         ratios.append(agent_x[-1] / brain_x[-1])
+        agent_loop.append(agent_last["x_real_time"])
+        brain_loop.append(brain_last["x_real_time"])
         if over_tcp:
             wall_z, zmq_last = timed(run_over_tcp, world=args.world, duration=args.duration,
                                      seed=i, out=tmp / f"z{i}")
@@ -238,17 +257,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
     return {
         "world": args.world,
         "sim_seconds": args.duration,
-        "two_process_agent": {
-            "x_real_time": round(statistics.median(agent_x), 1),
-            "distance_m": agent_last["distance_m"],
-            "collisions": agent_last["collisions"],
-            "acts_performed": agent_last["acts_performed"],
-        },
-        "single_process_avoid_brain": {
-            "x_real_time": round(statistics.median(brain_x), 1),
-            "distance_m": brain_last["distance_m"],
-            "collisions": brain_last["collisions"],
-        },
+        "two_process_agent": _speed(agent_x, agent_loop, agent_last, "acts_performed"),
+        "single_process_avoid_brain": _speed(brain_x, brain_loop, brain_last),
         "asking_avoid_brain": {
             "x_real_time": round(statistics.median(asking_x), 1),
             "distance_m": asking_last["distance_m"],
@@ -258,6 +268,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         },
         "reasoner_round_trip": ask_round_trip(),
         "agent_to_brain_speed_ratio": round(statistics.median(ratios), 3),
+        "agent_to_brain_loop_ratio": round(statistics.median(
+            [a / b for a, b in zip(agent_loop, brain_loop, strict=True)]), 3),
         **zmq_figures(zmq_x, zmq_ratios, zmq_last),
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
