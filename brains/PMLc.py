@@ -7,7 +7,8 @@ ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanw
 the runner steps again at once, so there a step answers one and the runner the rest; and
 since the runner waits for each directive there (``wait``), a step at a tick with nothing
 taken leaves the bridge alone. A directive that comes during a lockstep SLEEP waits until
-the sleep is over, so PMLb may say what it does next without waiting for the OK.
+the sleep is over, so PMLb may say what it does next without waiting for the OK; and
+the OK goes with the request for what comes next, which the runner makes at once.
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -49,7 +50,7 @@ class PMLc(Brain):
             case [d.SLEEP, _] if self.clock.sleeping:
                 self.robotipc.error("SLEEP while already sleeping")
             case [d.SLEEP, seconds]:
-                self.clock.sleep(seconds, then=lambda: self.robotipc.send(d.OK))
+                self.clock.sleep(seconds, then=self._slept)
             case [d.POSEQ]:
                 self.robotipc.send(d.write_pose(self.robot.pose))
             case [d.SHADEQ]:
@@ -59,6 +60,11 @@ class PMLc(Brain):
             case [d.END]:
                 self.robotipc.send(d.BYE)
                 self.finish("END")
+
+    def _slept(self):
+        # in lockstep the runner asks for what comes next at once, the world frozen: the
+        # OK goes with that request (one hand-over to the mqI helper for both)
+        self.robotipc.send(d.OK, at_once=not self.clock.gated)
 
     def wait(self, timeout):
         if not self.finished:

@@ -356,11 +356,14 @@ class Endpoint:
             self.error(str(error))
             return ()
 
-    def send(self, reply: object) -> None:
+    def send(self, reply: object, at_once: bool = True) -> None:
         """Send one reply message: ``OK``, ``BYE``, a number, a pose. A peer that has gone
-        meanwhile ends the run ("peer gone"), as everywhere else."""
+        meanwhile ends the run ("peer gone"), as everywhere else. With ``at_once`` False
+        the reply goes with the next request to the bridge instead, as ``answer``'s do:
+        for a caller whose next step is that request."""
         self.unsent.append(str(reply))
-        self._flush()
+        if at_once:
+            self._flush()
 
     def _flush(self) -> None:
         """Send the answers still unsent, without waiting on the bridge (``post``): a

@@ -114,3 +114,52 @@ def test_in_lockstep_what_comes_during_a_sleep_is_done_after_it(sim):
     pmlc.teardown()
     after = min(sensor.distance() for sensor in s.robot.range["front"])
     assert higher.replies == ["OK", repr(after)] and after != before
+
+
+
+class Recording(Pipelining):
+    """A higher brain that says each step (MOVE, SLEEP, a question) once the sleep before
+    has been answered, as a PMLb waiting for each OK does, noting each hand-over of
+    replies: ``("post", [...])`` (sent at once) or ``("request", [...])`` (sent with the
+    wait for what comes next)."""
+
+    STEP = ["MOVE", "0.5", "0", "SLEEP", "0.25", "DISTANCEQ", "front"]
+
+    def __init__(self, steps: int) -> None:
+        super().__init__(self.STEP)
+        self.left = steps - 1
+        self.handovers: list[tuple[str, list[str]]] = []
+
+    def send(self, message: str) -> None:
+        super().send(message)
+        if message == "OK":
+            self.waiting.extend(self.STEP if self.left else ["END"])
+            self.left = max(0, self.left - 1)
+
+    def post(self, messages) -> None:
+        self.handovers.append(("post", list(messages)))
+        super().post(messages)
+
+    def receive_waiting(self, timeout=None, most=1, sending=()):
+        if sending:
+            self.handovers.append(("request", list(sending)))
+        return super().receive_waiting(timeout, most, sending)
+
+
+def test_in_lockstep_a_sleeps_ok_goes_with_the_request_for_what_comes_next():
+    # the runner asks at once, the world frozen: one hand-over to the helper for both
+    higher = Recording(steps=3)
+    summary = run_brain("PMLc", world="walls", duration=60, options={"bridge": higher})
+    assert summary["ended"] == "END" and summary["directives"]["SLEEP"] == 3
+    assert higher.replies[::2] == ["OK", "OK", "OK", "BYE"]  # each with its reading
+    oks = [(how, sent) for how, sent in higher.handovers if "OK" in sent]
+    assert len(oks) == 3 and all(how == "request" for how, _ in oks)
+
+
+def test_in_realtime_a_sleeps_ok_goes_at_once():
+    # the world moves on meanwhile, and the higher brain may be waiting for the OK
+    higher = Recording(steps=3)
+    summary = run_brain("PMLc", world="walls", duration=60, realtime=True,
+                        options={"bridge": higher})
+    assert summary["ended"] == "END" and summary["directives"]["SLEEP"] == 3
+    assert [h for h in higher.handovers if "OK" in h[1]] == [("post", ["OK"])] * 3
