@@ -373,6 +373,7 @@ class World:
 
         self.spec, self.client, self.time_step = spec, client, time_step
         self._step_simulation = p.stepSimulation  # bound once: step() is the hottest call
+        self.steps = 0  # physics steps taken: what was read of the world is good until the next
         cid = {"physicsClientId": client}
         if p.getNumBodies(**cid):  # a new client is empty already: 6 ms of a run's start
             p.resetSimulation(**cid)
@@ -413,3 +414,4 @@ class World:
     def step(self) -> None:
         """Advance the physics by one time step."""
         self._step_simulation(physicsClientId=self.client)
+        self.steps += 1

@@ -119,3 +119,27 @@ to = [1.0, 5.0]
         deepest = max(deepest, s.robot.pose.x)
     assert s.robot.collisions >= 1 or rotate  # a turning robot may glance off
     assert deepest < 0.95 - 0.10  # the axle stays well short of the wall's near face
+
+
+def test_the_pose_is_asked_of_pybullet_once_a_physics_step_and_is_never_stale(sim,
+                                                                              monkeypatch):
+    from snarpy.sim.robots import contract
+
+    s = sim("empty")
+    asked = []
+    real = contract.p.getBasePositionAndOrientation
+    monkeypatch.setattr(contract.p, "getBasePositionAndOrientation",
+                        lambda *a, **k: asked.append(1) or real(*a, **k))
+    s.robot.move(1.0, 0.0)
+    seen = []
+    for _ in range(20):
+        s.world.step()
+        first = s.robot.pose
+        assert s.robot.pose == first  # a second question: the same answer, no call
+        s.robot.sense()  # the sensors' frame: one call, and the pose from it
+        assert s.robot.pose == first
+        (x, y, _), _ = real(s.robot.body, physicsClientId=s.robot.client)
+        assert (first.x, first.y) == (x, y)  # what pybullet says now
+        seen.append(first.x)
+    assert len(asked) == 2 * 20  # pose, then sense: each step's one of each
+    assert seen == sorted(seen) and seen[-1] > seen[0]  # it moved, and each pose said so

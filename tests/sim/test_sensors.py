@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from snarpy.errors import SnarpyError
@@ -213,3 +214,18 @@ def test_a_beam_read_last_tick_only_is_cast_once_more_and_then_forgotten(sim):
     s.robot.sense()
     s.robot.range["front"]
     assert array._cast == [i in (0, 3, 4, 15) for i in range(16)]
+
+
+def test_the_noise_is_the_seeds_stream_drawn_tick_by_tick(sim):
+    """Noise is drawn ahead in blocks (cheaper), but each tick's is what one draw a tick
+    from the seed gives, across a block's end too."""
+    from snarpy.sim.sensors import NOISE_TICKS
+
+    s = sim(WALLS, noise=0.05, seed=11)
+    array = s.robot.range.array
+    stream = np.random.default_rng(11)
+    n = len(array.beams)
+    for tick in range(NOISE_TICKS + 3):
+        if tick:
+            array.aim(*s.robot.sensor_frame())
+        assert array._normals == stream.standard_normal(n).tolist(), tick

@@ -82,6 +82,7 @@ class Robot:
         self.stall = False
         self.collisions = 0
         self.contact_points: list[tuple[float, float]] = []  # where each collision began
+        self._pose: tuple[int, Pose] | None = None  # (the world's step count, the pose then)
         self.body = self._build(self.start)
         array = RangeArray(self.client, self._beams(), rays_per_beam=rays_per_beam, noise=noise,
                            seed=seed, mask=World.WORLD_GROUP, outline=self.outline)
@@ -107,12 +108,22 @@ class Robot:
 
     @property
     def pose(self) -> Pose:
-        """Where the robot is: metres and degrees, heading counter-clockwise from +x."""
-        (x, y, _), orientation = p.getBasePositionAndOrientation(
-            self.body, physicsClientId=self.client
-        )
-        yaw = p.getEulerFromQuaternion(orientation)[2]
-        return Pose(x, y, math.degrees(yaw))
+        """Where the robot is: metres and degrees, heading counter-clockwise from +x.
+        (Asked of pybullet once a physics step: a tick's trajectory row, its replay frame
+        and the brain's own question share one answer.)"""
+        known = self._pose
+        if known is not None and known[0] == self.world.steps:
+            return known[1]
+        return self._posed(*p.getBasePositionAndOrientation(self.body,
+                                                            physicsClientId=self.client))
+
+    def _posed(self, position: Sequence[float], orientation: Sequence[float]) -> Pose:
+        """The pose of the base at ``position`` and ``orientation`` (as pybullet gives
+        them, read now), kept until the next physics step."""
+        pose = Pose(position[0], position[1],
+                    math.degrees(p.getEulerFromQuaternion(orientation)[2]))
+        self._pose = (self.world.steps, pose)
+        return pose
 
     # -- what the runner calls --------------------------------------------------------
     def control(self) -> None:
@@ -128,8 +139,10 @@ class Robot:
 
     def sensor_frame(self) -> tuple[Sequence[float], Sequence[float]]:
         """Position (m) and orientation (quaternion x, y, z, w) of ``sensor_link``."""
-        if self.sensor_link < 0:
-            return p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+        if self.sensor_link < 0:  # the base's: its pose too, in the same call
+            frame = p.getBasePositionAndOrientation(self.body, physicsClientId=self.client)
+            self._posed(*frame)
+            return frame
         state = p.getLinkState(self.body, self.sensor_link, physicsClientId=self.client)
         return state[4], state[5]
 
