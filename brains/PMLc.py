@@ -3,10 +3,10 @@ a directive from the higher brain (PMLb) and act on the robot.
 
 The paper's ``if query(): processDirective()`` is taken as "while": every directive already
 waiting is answered before the world moves on (one a step made each avoid step cost five
-ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanwhile and
-the runner steps again at once, so there a step answers one and the runner the rest; and
-since the runner waits for each directive there (``wait``), a step at a tick with nothing
-taken leaves the bridge alone. A directive that comes during a lockstep SLEEP waits until
+ticks in realtime), until a SLEEP lets it. In lockstep the world is frozen meanwhile: a
+step answers what the runner has taken off the bridge (``wait``) and the runner waits for
+the rest, so a step never asks the bridge itself, and one at a tick with nothing taken
+leaves the bridge alone. A directive that comes during a lockstep SLEEP waits until
 the sleep is over, so PMLb may say what it does next without waiting for the OK; and
 the OK goes with the request for what comes next, which the runner makes at once.
 
@@ -35,7 +35,7 @@ class PMLc(Brain):
             self.processDirective()
             if self.clock.sleeping and not was_sleeping:
                 break  # time passes first: what comes next is answered when it has
-            if self.clock.gated:
+            if self.clock.gated and not self.robotipc.ahead:
                 break  # lockstep: the world stays frozen and the runner steps again at
                 # once, after waiting for the next directive (one query fewer each)
 

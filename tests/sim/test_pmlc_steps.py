@@ -163,3 +163,24 @@ def test_in_realtime_a_sleeps_ok_goes_at_once():
                         options={"bridge": higher})
     assert summary["ended"] == "END" and summary["directives"]["SLEEP"] == 3
     assert [h for h in higher.handovers if "OK" in h[1]] == [("post", ["OK"])] * 3
+
+
+def test_in_lockstep_a_step_answers_all_the_runner_has_taken(sim):
+    # the world is frozen: what has come off the bridge is done in one step, and the
+    # step asks the bridge for nothing itself (the runner's wait takes the rest)
+    s = sim("walls")
+    clock = Clock(s.world.time_step, "lockstep", gated=True)
+    higher = Pipelining(["DISTANCEQ", "front", "DISTANCEQ", "left-front", "MOVE", "0.5",
+                         "0", "SLEEP", "0.25", "POSEQ"])
+    pmlc = load_brain("PMLc")(s.robot, clock, s.world, {"bridge": higher})
+    pmlc.setup()
+    pmlc.wait(0.5)  # takes what has come, up to the endpoint's read-ahead
+    taken = len(pmlc.robotipc.ahead)
+    pmlc.step()
+    assert taken == 6 and not pmlc.robotipc.ahead
+    assert pmlc.report()["directives"] == {"DISTANCEQ": 2, "MOVE": 1}
+    pmlc.wait(0.5)
+    pmlc.step()  # the SLEEP: time passes before the POSEQ is answered
+    assert clock.sleeping and pmlc.report()["directives"]["SLEEP"] == 1
+    assert list(pmlc.robotipc.ahead) == ["POSEQ"] and "POSEQ" not in pmlc.report()["directives"]
+    pmlc.teardown()
