@@ -11,17 +11,24 @@ helper, which inherits its CPUs) on one half of the CPUs it may use and the lowe
 (and its helper) on the other, for the run's length.
 
 A sweep runs several runs at once, whose halves would pile onto the same CPUs: its runs
-leave the scheduler all of them, and so does any run with ``SNARPY_PIN=0``. Where the
-system cannot set CPUs (not Linux, a container that forbids it) a run goes as it would.
+leave the scheduler all of them, and so does any run with ``SNARPY_PIN=0``. Runs started
+by hand side by side would pile up the same way, so only one placed run at a time holds
+the user's placement lock (``LOCK``, in the temporary directory; the kernel lets go of it
+when that run's launcher ends, however it ends): a run that finds it held leaves its
+CPUs to the scheduler. Where the system cannot set CPUs (not Linux, a container that
+forbids it) a run goes as it would.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import os
+import tempfile
 from collections.abc import Callable
 
 OFF = "SNARPY_PIN"  # "0": leave the CPUs to the scheduler
+LOCK = "snarpy-{uid}.placed"  # held by the run placed now, in tempfile.gettempdir()
 
 
 def halves() -> tuple[set[int], set[int]] | None:
@@ -49,12 +56,31 @@ def _place(pid: int, cpus: set[int]) -> None:
             os.sched_setaffinity(tid, cpus)
 
 
+def _claim() -> int | None:
+    """The placement lock, taken (its descriptor: closing it lets go), -1 where there
+    is no lock to take (a temporary directory this user cannot write), or None while
+    another run holds it."""
+    path = os.path.join(tempfile.gettempdir(), LOCK.format(uid=os.getuid()))
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+    except OSError:
+        return -1
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return None
+    return fd
+
+
 def place_sides(lower_pid: int) -> Callable[[], None]:
     """Put the lower brain's process (``lower_pid``, before it starts its helper) on one
     half of the CPUs and this thread (the higher brain's: what it starts from now on
-    inherits the other half) on the other; what gives this thread its CPUs back."""
+    inherits the other half) on the other, unless another run is placed already; what
+    gives this thread its CPUs back (and the lock)."""
     split = halves()
-    if split is None:
+    claim = None if split is None else _claim()
+    if claim is None:
         return lambda: None
     mine = os.sched_getaffinity(0)
     higher, lower = split
@@ -62,8 +88,12 @@ def place_sides(lower_pid: int) -> Callable[[], None]:
     with contextlib.suppress(OSError):
         os.sched_setaffinity(0, higher)
 
+    held = [claim]
+
     def give_back() -> None:
         with contextlib.suppress(OSError):
             os.sched_setaffinity(0, mine)
+        if held and held.pop() >= 0:  # once only: the descriptor may be another's after
+            os.close(claim)
 
     return give_back

@@ -6,17 +6,26 @@ leave the scheduler all of them."""
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
+import tempfile
 
 import pytest
-from support import processes
+from support import processes, wait_until
 
 from snarpy import placement
 from snarpy.launcher import run_agent
 
 CPUS = os.sched_getaffinity(0)
 two_or_more = pytest.mark.skipif(len(CPUS) < 2, reason="needs two CPUs or more to split")
+
+
+@pytest.fixture(autouse=True)
+def own_lock(tmp_path, monkeypatch):
+    """A placement lock of this test's own (another suite's runs may hold the user's)."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setenv("TMPDIR", str(tmp_path))
 
 
 def _sides() -> dict[str, set[int]]:
@@ -83,3 +92,47 @@ def test_a_lower_brain_gone_or_a_system_that_refuses_leaves_the_run_as_it_was(mo
     give_back = placement.place_sides(os.getpid())  # a container that forbids it
     assert os.sched_getaffinity(0) == CPUS
     give_back()
+
+
+@two_or_more
+def test_a_run_beside_a_placed_one_leaves_its_cpus_to_the_scheduler(prefix, tmp_path):
+    # two runs started by hand would put both their lower brains on the same half
+    first = subprocess.Popen([sys.executable, "-m", "snarpy", "run", "avoid", "--duration",
+                              "100000", "--out", str(tmp_path / "first")],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        higher, lower = placement.halves()
+        assert wait_until(lambda: _placed_b(first.pid) == lower, timeout=60)
+        for sides in _run(prefix, tmp_path):
+            assert all(cpus == CPUS for cpus in sides.values()), sides
+    finally:
+        first.send_signal(signal.SIGINT)
+        _, err = first.communicate(timeout=60)
+    assert first.returncode == 130, err
+    for sides in _run(prefix, tmp_path):  # the first has ended: its lock is free again
+        assert sides["lower"] == lower and sides["higher"] == higher
+
+
+def _placed_b(launcher: int) -> set[int] | None:
+    """The CPUs of ``launcher``'s process B, once it has one."""
+    for pid, (parent, cmd) in processes().items():
+        if parent == launcher and "snarpy.sim" in cmd:
+            try:
+                return os.sched_getaffinity(pid)
+            except OSError:
+                return None
+    return None
+
+
+def test_the_lock_goes_with_the_launcher_however_it_ends():
+    holder = subprocess.Popen([sys.executable, "-c", "from snarpy import placement; import "
+                               "sys; placement._claim(); print('held', flush=True); "
+                               "sys.stdin.read()"],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    assert holder.stdout.readline() == "held\n"
+    assert placement._claim() is None  # taken
+    holder.kill()
+    holder.wait(timeout=10)
+    fd = placement._claim()
+    assert fd is not None and fd >= 0  # killed: the kernel let go of it
+    os.close(fd)
