@@ -190,6 +190,19 @@ class MqiBridge(Bridge):
             if not chunk:
                 self._fill()  # it says why
             self._buffer += chunk
+        buffer = self._buffer
+        # several replies came in one read (a request's SENDs and RECEIVEs): take the
+        # common ones straight off the front, half the cost of going by lines
+        if buffer.startswith(b"OK\n"):
+            del buffer[:3]
+            return _OK
+        if (buffer.startswith(b"MSG ") and (end := buffer.find(b"\n", 4)) > 0
+                and buffer[4:end].isdigit()):
+            stop = end + 1 + int(buffer[4:end])
+            if len(buffer) >= stop:
+                message = buffer[end + 1 : stop].decode("utf-8", "surrogatepass")
+                del buffer[:stop]
+                return "MSG", message
         word, _, rest = self._line().partition(" ")
         if word == "MSG":
             rest = self._exact(int(rest)).decode(*ENCODING)

@@ -210,3 +210,41 @@ def test_query_with_a_wait_answers_yes_when_a_message_arrives_and_leaves_it(pref
             helper.wait(timeout=10)
             helper.stdout.close()
             helper.stderr.close()
+
+
+_REPLIES = st.lists(st.one_of(
+    st.just(("OK", "")), st.just(("TIMEOUT", "")),
+    st.tuples(st.just("GONE"), st.text("abcxyz", min_size=1, max_size=12)),
+    st.tuples(st.just("MSG"), st.text(max_size=40)),
+), min_size=1, max_size=12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(replies=_REPLIES, cuts=st.lists(st.integers(min_value=1, max_value=400), max_size=8))
+def test_the_client_reads_the_helpers_replies_however_they_are_cut(replies, cuts):
+    # a request's replies come in one read or several, a frame cut anywhere: the client
+    # takes each whole, the common ones (OK, MSG) straight off the front of what came
+    from snarpy.robotipc import mqi
+
+    def frame(word: str, rest: str) -> bytes:
+        if word == "MSG":
+            data = rest.encode("utf-8", "surrogatepass")
+            return b"MSG %d\n%b" % (len(data), data)
+        return f"{word} {rest}".strip().encode() + b"\n"
+
+    out = b"".join(frame(*r) for r in replies)
+    chunks, at = [], 0
+    for cut in sorted(cuts):
+        if at < cut < len(out):
+            chunks.append(out[at:cut])
+            at = cut
+    chunks.append(out[at:])
+
+    reader = object.__new__(mqi.MqiBridge)
+    reader._buffer, reader._in = bytearray(), -1
+    fed = iter(chunks)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(mqi, "_read", lambda fd, n: next(fed))
+        mp.setattr(mqi.os, "read", lambda fd, n: next(fed))
+        assert [reader._reply() for _ in replies] == [tuple(r) for r in replies]
+    assert not reader._buffer and next(fed, None) is None
