@@ -84,6 +84,7 @@ PMLc reads through ``Endpoint``, the lower brain's side of the bridge.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 import time
@@ -402,9 +403,11 @@ class Endpoint:
 
     def close(self) -> None:
         """Send any answer still unsent, and shut the bridge down (one this endpoint
-        opened)."""
+        opened). A bridge that a stop cut off mid-request takes nothing more: what was
+        unsent is let go, and the run still ends and writes its outputs."""
         if self.bridge is not None and not self.gone:
-            self._flush()
+            with contextlib.suppress(robotipc.RobotIPCError):
+                self._flush()
         if self.owns_bridge and self.bridge is not None:
             self.bridge.shutdown()
 

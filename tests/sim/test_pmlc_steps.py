@@ -184,3 +184,32 @@ def test_in_lockstep_a_step_answers_all_the_runner_has_taken(sim):
     assert clock.sleeping and pmlc.report()["directives"]["SLEEP"] == 1
     assert list(pmlc.robotipc.ahead) == ["POSEQ"] and "POSEQ" not in pmlc.report()["directives"]
     pmlc.teardown()
+
+
+class CutMidRequest(Pipelining):
+    """A higher brain whose bridge a Ctrl-C cuts off in the middle of a request, the way
+    the mqi back end is then broken: it takes nothing more."""
+
+    def __init__(self, messages: list[str]) -> None:
+        super().__init__(messages)
+        self.broken = False
+
+    def receive_all(self, count, sending=()):
+        self.broken = True
+        raise KeyboardInterrupt  # the stop comes while the helper is being asked
+
+    def post(self, messages) -> None:
+        if self.broken:
+            raise robotipc.RobotIPCError("robotipc: this bridge broke earlier; shut it down")
+        super().post(messages)
+
+
+def test_a_stop_in_the_middle_of_a_request_still_ends_the_run_with_its_outputs(tmp_path):
+    # the sleep's OK waits to go with the next request; a directive's argument is still to
+    # come when the stop cuts the bridge: the OK is let go, the outputs are written
+    higher = CutMidRequest(["MOVE", "0.5", "0", "SLEEP", "0.25", "DISTANCEQ"])
+    summary = run_brain("PMLc", world="walls", duration=60, options={"bridge": higher},
+                        out_dir=tmp_path / "out")
+    assert summary["ended"] == "interrupted" and summary["sim_seconds"] == 0.25
+    assert (tmp_path / "out" / "summary.json").is_file()
+    assert higher.broken and higher.replies == []
