@@ -180,19 +180,16 @@ class MqiBridge(Bridge):
 
     def _reply(self) -> tuple[str, str]:
         """One reply as (word, rest); for ``MSG n`` the rest is the message itself."""
-        if not self._buffer:  # the common case: the reply is the whole of what comes in
+        buffer = self._buffer
+        if not buffer:
             chunk = _read(self._in, 65536)
-            if chunk == b"OK\n":
+            if chunk == b"OK\n":  # the commonest reply, the whole of what came in
                 return _OK
-            if chunk.startswith(b"MSG ") and (end := chunk.find(b"\n", 4)) > 0:
-                if len(chunk) - end - 1 == int(chunk[4:end]):
-                    return "MSG", chunk[end + 1 :].decode("utf-8", "surrogatepass")
             if not chunk:
                 self._fill()  # it says why
-            self._buffer += chunk
-        buffer = self._buffer
-        # several replies came in one read (a request's SENDs and RECEIVEs): take the
-        # common ones straight off the front, half the cost of going by lines
+            buffer += chunk
+        # the replies to a request come in one read or several: take the common ones
+        # (OK, a whole MSG) straight off the front, half the cost of going by lines
         if buffer.startswith(b"OK\n"):
             del buffer[:3]
             return _OK
