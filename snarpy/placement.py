@@ -88,12 +88,12 @@ def place_sides(lower_pid: int) -> Callable[[], None]:
     with contextlib.suppress(OSError):
         os.sched_setaffinity(0, higher)
 
-    held = [claim]
-
     def give_back() -> None:
+        nonlocal claim
         with contextlib.suppress(OSError):
             os.sched_setaffinity(0, mine)
-        if held and held.pop() >= 0:  # once only: the descriptor may be another's after
+        if claim >= 0:  # once only: the descriptor may be another's after
             os.close(claim)
+            claim = -1
 
     return give_back

@@ -136,3 +136,23 @@ def test_the_lock_goes_with_the_launcher_however_it_ends():
     fd = placement._claim()
     assert fd is not None and fd >= 0  # killed: the kernel let go of it
     os.close(fd)
+
+
+@two_or_more
+def test_with_no_lock_to_take_a_run_is_still_placed(tmp_path, monkeypatch):
+    # a temporary directory this user cannot write: nothing to coordinate with
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "not-there"))
+    assert placement._claim() == -1
+    higher, lower = placement.halves()
+    child = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"],
+                             stdin=subprocess.PIPE)
+    try:
+        give_back = placement.place_sides(child.pid)
+        assert os.sched_getaffinity(child.pid) == lower
+        assert os.sched_getaffinity(0) == higher
+        give_back()
+        give_back()  # twice: nothing more to let go
+        assert os.sched_getaffinity(0) == CPUS
+    finally:
+        child.kill()
+        child.wait()
