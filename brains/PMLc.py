@@ -28,6 +28,9 @@ class PMLc(Brain):
 
     def step(self):
         if self.clock.gated and (self.clock.sleeping or not self.robotipc.ahead):
+            if self.clock.wakes_within(self.clock.steps_per_tick):
+                self.robotipc.prefetch()  # the sleep's last tick: what has come is
+                # fetched while the world moves on, in hand when it stops
             return  # lockstep: what comes during a SLEEP is done after it, in order; the
             # runner waits for the next directive, then steps again
         while not self.finished and self.robotipc.query():

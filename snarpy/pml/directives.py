@@ -106,6 +106,9 @@ ARGUMENTS = {DISTANCEQ: 1, MOVE: 2, STOP: 0, SLEEP: 1, POSEQ: 0, END: 0, SHADEQ:
 #: six; basic-move-step's MOVE and SLEEP are five). More would rarely find anything, and
 #: each one that finds nothing is one more reply line to read.
 READ_AHEAD = 6
+#: Prefetches in a row that find nothing before PMLc stops asking: its peer waits for each
+#: sleep's OK before it says what comes next (``Endpoint.prefetch``).
+PREFETCH_MISSES = 3
 
 
 class DirectiveError(SnarpyError):
@@ -259,6 +262,8 @@ class Endpoint:
         self.directives: Counter[str] = Counter()
         self.ahead: deque[str] = deque()  # messages taken off the bridge ahead of receive
         self.unsent: list[str] = []  # answers to go with the next request to the bridge
+        self.prefetching = False  # the bridge was asked for what has come (prefetch)
+        self.misses = 0  # prefetches in a row that found nothing
         self.idle_timeout = _option(options, "idle_timeout", float, None, "seconds")
         self.last_heard = time.monotonic()
         self.bridge = options.get("bridge")
@@ -306,6 +311,8 @@ class Endpoint:
         to the mqI helper each."""
         if self.ahead:  # answers wait for the next request: several go at once
             return True
+        if self.prefetching and self._prefetched():
+            return True
         sending, self.unsent = self.unsent, []
         try:
             self.ahead.extend(self.bridge.receive_waiting(timeout, READ_AHEAD, sending))
@@ -316,6 +323,31 @@ class Endpoint:
             self._gone(error)
             return False
         return True
+
+    def prefetch(self) -> None:
+        """Ask the bridge, without waiting, for what the higher brain has said meanwhile:
+        in lockstep, at a sleep's last tick, while the world still moves, so that the
+        next directive is in hand when the sleep ends (and its answer goes out with the
+        sleep's OK). A peer that waits for the OK before it says anything more finds
+        this asking for nothing ``PREFETCH_MISSES`` times in a row, and is then left
+        alone."""
+        if self.ahead or self.prefetching or self.gone or self.misses >= PREFETCH_MISSES:
+            return
+        try:
+            self.prefetching = self.bridge.prefetch(READ_AHEAD)
+        except robotipc.PeerGone as error:
+            self._gone(error)
+
+    def _prefetched(self) -> bool:
+        """Take what the prefetch found; whether a directive is in hand now."""
+        self.prefetching = False
+        try:
+            self.ahead.extend(self.bridge.prefetched())
+        except robotipc.PeerGone as error:
+            self._gone(error)
+            return False
+        self.misses = 0 if self.ahead else self.misses + 1
+        return bool(self.ahead)
 
     def _gone(self, error: robotipc.PeerGone) -> None:
         """The peer has gone: the run ends; a listener's peer that never came is an error."""

@@ -179,6 +179,20 @@ class Bridge:
                 break
         return taken
 
+    def prefetch(self, most: int) -> bool:
+        """Ask, without waiting for the answer, for up to ``most`` messages that have come
+        by now; whether it was asked. What it finds is ``prefetched()``'s, and comes
+        before anything a later receive takes. A hint a back end may decline (False):
+        the mqi back end hands its helper the requests and reads the replies later, so
+        a lower brain can ask while its world still moves and find the next directive
+        in hand when it stops."""
+        return False
+
+    def prefetched(self) -> list[str]:
+        """What the last ``prefetch`` found, in order (its replies, which need no wait
+        for any message, are read now), and anything else received ahead; [] for none."""
+        return []
+
     def shutdown(self) -> None:
         """Sever the bridge and remove both queues. Safe to call more than once."""
         raise NotImplementedError

@@ -128,6 +128,8 @@ class MqiBridge(Bridge):
         self._buffer = bytearray()
         self._held: deque[str] = deque()  # messages received ahead of receive()
         self._owed = 0  # replies to posted SENDs, not read yet
+        self._fetching = 0  # replies to a prefetch's RECEIVE 0s, not read yet
+        self._fetch_after = 0  # posted SENDs asked before the prefetch: their replies first
         self._broken = False
         self._closed = False
         self._finalizer = weakref.finalize(self, _stop_helper, self._proc, queues)
@@ -217,9 +219,18 @@ class MqiBridge(Bridge):
         self._write(data)
         self._broken = True  # until every reply has been read
         owed, self._owed = self._owed, 0
-        posted = [self._reply() for _ in range(owed)]
+        fetching, self._fetching = self._fetching, 0
+        first = self._fetch_after if fetching else owed  # replies come in request order
+        posted = [self._reply() for _ in range(first)]
+        fetched = [self._reply() for _ in range(fetching)]
+        posted += [self._reply() for _ in range(owed - first)]
         replies = [self._reply() for _ in range(count)]
         self._broken = False
+        for word, rest in fetched:  # what had come: before anything received after it
+            if word == "MSG":
+                self._held.append(rest)
+            elif word not in ("TIMEOUT", "GONE"):  # a peer gone: the next receive says so
+                self._received(word, rest, 0)
         for reply in posted:
             if reply[0] != "OK":
                 self._held.extend(rest for word, rest in replies if word == "MSG")
@@ -278,7 +289,7 @@ class MqiBridge(Bridge):
 
     def _one(self, request: bytes) -> tuple[str, str]:
         """``_requests(request, 1)``'s reply, the short way when no posted reply is owed."""
-        if self._owed:
+        if self._owed or self._fetching:
             return self._requests(request, 1)[0]
         self._write(request)
         self._broken = True  # until the reply has been read
@@ -302,6 +313,8 @@ class MqiBridge(Bridge):
 
     def receive(self, timeout: float | None = None) -> str:
         request = _RECEIVE if timeout is None else _receive_request(check_timeout(timeout))
+        if self._fetching:  # what a prefetch found comes first
+            self._requests(b"", 0)
         if self._held:
             return self._held.popleft()
         word, rest = self._one(request)
@@ -311,6 +324,8 @@ class MqiBridge(Bridge):
         return self.receive_waiting(timeout, 1, messages)[0]
 
     def receive_all(self, count: int, sending: Sequence[str] = ()) -> list[str]:
+        if self._fetching:
+            self._requests(b"", 0)
         if self._held:  # what is held comes first: keep the order
             return super().receive_all(count, sending)
         replies = self._requests(self._sends(sending) + b"RECEIVE\n" * count,
@@ -334,6 +349,8 @@ class MqiBridge(Bridge):
     def receive_waiting(self, timeout: float | None = None, most: int = 1,
                         sending: Sequence[str] = ()) -> list[str]:
         wait = check_timeout(timeout)
+        if self._fetching:
+            self._requests(b"", 0)
         if self._held:  # what is to come is not the next message: keep the order
             self.send_all(sending)
             return [self._held.popleft() for _ in range(min(most, len(self._held)))]
@@ -354,6 +371,8 @@ class MqiBridge(Bridge):
 
     def query(self, timeout: float | None = None) -> bool:
         wait = 0.0 if timeout is None else check_timeout(timeout)
+        if self._fetching:
+            self._requests(b"", 0)
         if self._held:
             return True
         [(word, rest)] = self._requests(b"QUERY\n" if wait == 0 else b"QUERY %d\n" % _ms(wait), 1)
@@ -361,6 +380,20 @@ class MqiBridge(Bridge):
         if word not in ("YES", "NO"):
             raise RobotIPCError(f"robotipc: unexpected reply to QUERY: {word!r}")
         return word == "YES"
+
+    def prefetch(self, most: int) -> bool:
+        if self._fetching or self._held or self._closed or self._broken:
+            return False
+        self._write(b"RECEIVE 0\n" * most)
+        self._fetch_after, self._fetching = self._owed, most
+        return True
+
+    def prefetched(self) -> list[str]:
+        if self._fetching:
+            self._requests(b"", 0)
+        taken = list(self._held)
+        self._held.clear()
+        return taken
 
     def shutdown(self) -> None:
         if self._closed:

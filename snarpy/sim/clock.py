@@ -64,6 +64,10 @@ class Clock:
     def sleeping(self) -> bool:
         return self._wake_step is not None
 
+    def wakes_within(self, steps: int) -> bool:
+        """Whether a sleep ends within the next ``steps`` physics steps."""
+        return self._wake_step is not None and self._wake_step - self.steps <= steps
+
     def may_advance(self) -> bool:
         """Whether the world may take its next physics step now."""
         if self.gated and self._wake_step is None:

@@ -119,6 +119,33 @@ def test_posted_messages_arrive_in_order_and_a_peer_gone_is_heard_of_next(
 
 
 @pytest.mark.parametrize(("ours", "theirs"), PAIRS)
+def test_a_prefetch_takes_what_has_come_and_gives_it_first_in_order(prefix, peers, ours,
+                                                                   theirs):
+    # mqi asks its helper and reads the answer later; direct declines (it is a hint)
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
+        bridge.post(["one", "two", "three"])
+        taken = []
+        while len(taken) < 3:  # each prefetch finds what had come back by then
+            asked = bridge.prefetch(8)
+            assert asked == (ours == "mqi")
+            taken += bridge.prefetched() if asked else [bridge.receive(timeout=10)]
+        assert taken == ["one", "two", "three"]
+        bridge.post(["four", "five"])
+        assert bridge.query(timeout=10)  # "four" is back
+        bridge.prefetch(1)
+        bridge.post(["six"])  # its SEND's reply comes after the prefetch's
+        assert bridge.receive_all(3) == ["four", "five", "six"]  # what it took, first
+        bridge.post(["END"])
+        assert bridge.receive(timeout=10) == "BYE"
+        assert peer.finish() == 0
+        if bridge.prefetch(8):
+            assert bridge.prefetched() == []  # the peer's going is the next receive's
+        with pytest.raises(robotipc.PeerGone):
+            bridge.receive(timeout=5)
+
+
+@pytest.mark.parametrize(("ours", "theirs"), PAIRS)
 def test_query_is_false_until_the_other_side_sends(prefix, peers, ours, theirs):
     peers("ask", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:

@@ -10,6 +10,7 @@ import time
 from collections import deque
 
 from snarpy import robotipc
+from snarpy.pml import directives
 from snarpy.sim import Brain, load_brain, run_brain
 from snarpy.sim.clock import Clock
 
@@ -213,3 +214,95 @@ def test_a_stop_in_the_middle_of_a_request_still_ends_the_run_with_its_outputs(t
     assert summary["ended"] == "interrupted" and summary["sim_seconds"] == 0.25
     assert (tmp_path / "out" / "summary.json").is_file()
     assert higher.broken and higher.replies == []
+
+
+
+class Thinking(Pipelining):
+    """A higher brain that says its next question while the world moves, as a lockstep
+    PMLb does (it does not wait for the sleep's OK: here, its first word to the bridge
+    after the SLEEP was taken), and its next move once that question is answered. Its
+    bridge can prefetch (``fetches`` False declines, as the direct back end does).
+    ``handovers`` notes ``("prefetch", found)`` and ``("request", replies sent with the
+    wait for what comes next)``."""
+
+    STEP = ["MOVE", "0.5", "0", "SLEEP", "0.25"]
+
+    def __init__(self, steps: int, fetches: bool = True, speaks: bool = True) -> None:
+        super().__init__(list(self.STEP))
+        self.left, self.fetches, self.speaks = steps - 1, fetches, speaks
+        self.asleep = False  # its SLEEP was taken: it says its question next
+        self.found: list[str] = []
+        self.handovers: list[tuple[str, list[str]]] = []
+
+    def _speak(self) -> None:
+        if self.asleep and self.speaks:
+            self.waiting.extend(["DISTANCEQ", "front"])
+            self.asleep = False
+
+    def receive(self, timeout=None):
+        message = super().receive(timeout)
+        self.asleep = self.asleep or message == "SLEEP"
+        return message
+
+    def send(self, message: str) -> None:
+        super().send(message)
+        if message == "OK" and not self.speaks:  # it waited for the OK to ask
+            self.waiting.extend(["DISTANCEQ", "front"])
+            self.asleep = False
+        elif message not in ("OK", "BYE"):  # the answer: decide, move, sleep
+            self.waiting.extend(self.STEP if self.left else ["END"])
+            self.left -= 1
+
+    def prefetch(self, most: int) -> bool:
+        self._speak()
+        if self.fetches:
+            self.found = [self.waiting.popleft() for _ in range(min(most, len(self.waiting)))]
+            self.handovers.append(("prefetch", list(self.found)))
+        return self.fetches
+
+    def prefetched(self) -> list[str]:
+        found, self.found = self.found, []
+        return found
+
+    def receive_waiting(self, timeout=None, most=1, sending=()):
+        self._speak()
+        if sending:
+            self.handovers.append(("request", list(sending)))
+        return super().receive_waiting(timeout, most, sending)
+
+
+def test_in_lockstep_a_sleeps_last_tick_fetches_the_next_question_and_changes_nothing():
+    # the question said during the sleep is taken while the world still moves, so its
+    # answer goes out with the sleep's OK in one request; every reading and the path
+    # are those of the same run on a bridge that declines to prefetch
+    fetched, plain = Thinking(steps=20), Thinking(steps=20, fetches=False)
+    summaries = [run_brain("PMLc", world="walls", duration=60, options={"bridge": higher})
+                 for higher in (fetched, plain)]
+    assert [s["ended"] for s in summaries] == ["END", "END"]
+    assert fetched.replies == plain.replies and len(fetched.replies) == 2 * 20 + 1  # BYE
+    assert summaries[0]["final_pose"] == summaries[1]["final_pose"]
+    assert summaries[0]["directives"] == summaries[1]["directives"]
+    prefetches = [found for how, found in fetched.handovers if how == "prefetch"]
+    assert prefetches == [["DISTANCEQ", "front"]] * 20
+    requests = [sent for how, sent in fetched.handovers if how == "request"]
+    assert all(len(sent) == 2 and sent[0] == "OK" for sent in requests)  # OK, reading
+    assert [h for h in plain.handovers if h[0] == "prefetch"] == []
+
+
+def test_a_peer_that_waits_for_each_ok_is_not_prefetched_for_after_three_misses():
+    higher = Thinking(steps=10, speaks=False)
+    summary = run_brain("PMLc", world="walls", duration=60, options={"bridge": higher})
+    assert summary["ended"] == "END" and summary["directives"]["SLEEP"] == 10
+    prefetches = [found for how, found in higher.handovers if how == "prefetch"]
+    assert prefetches == [[]] * directives.PREFETCH_MISSES
+    assert higher.replies[::2] == ["OK"] * 10 + ["BYE"]  # each with its reading
+
+
+def test_a_clock_says_whether_a_sleep_ends_within_some_steps():
+    clock = Clock(0.05, "lockstep", gated=True)
+    assert not clock.wakes_within(100)  # nobody sleeps
+    clock.sleep(0.25, then=lambda: None)  # 5 steps
+    assert not clock.wakes_within(4) and clock.wakes_within(5)
+    for _ in range(3):
+        clock.advanced()
+    assert clock.wakes_within(2) and not clock.wakes_within(1)
