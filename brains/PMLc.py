@@ -8,7 +8,10 @@ step answers what the runner has taken off the bridge (``wait``) and the runner 
 the rest, so a step never asks the bridge itself, and one at a tick with nothing taken
 leaves the bridge alone. A directive that comes during a lockstep SLEEP waits until
 the sleep is over, so PMLb may say what it does next without waiting for the OK; and
-the OK goes with the request for what comes next, which the runner makes at once.
+the OK goes with the request for what comes next, which the runner makes at once. At a
+sleep's last tick PMLc asks the bridge for what has come meanwhile without waiting for
+the answer (``Endpoint.prefetch``), so that question is in hand when the world stops and
+its answer goes out with the OK.
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
