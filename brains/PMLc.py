@@ -11,7 +11,8 @@ the sleep is over, so PMLb may say what it does next without waiting for the OK;
 the OK goes with the request for what comes next, which the runner makes at once. At a
 sleep's last tick PMLc asks the bridge for what has come meanwhile without waiting for
 the answer (``Endpoint.prefetch``), so that question is in hand when the world stops and
-its answer goes out with the OK.
+its answer goes out with the OK. Placed on CPUs of its own by ``snarpy run``, a lockstep
+PMLc polls its bridge briefly before it blocks (``directives.POLL_S``).
 
 The directives and their replies are in ``snarpy/pml/directives.py`` (the protocol a
 higher brain in any language follows); ``Endpoint`` is this brain's side of the bridge
@@ -27,7 +28,7 @@ class PMLc(Brain):
     robotipc = None
 
     def setup(self):
-        self.robotipc = d.Endpoint(self.options, finish=self.finish)
+        self.robotipc = d.Endpoint(self.options, finish=self.finish, lockstep=self.clock.gated)
 
     def step(self):
         if self.clock.gated and (self.clock.sleeping or not self.robotipc.ahead):

@@ -8,7 +8,11 @@ the other brain is busy on, while the other CPU idles, and the hand-over waits f
 brain to give way (``perf sched`` on 2 vCPUs: the lower brain's helper woken 0.3 ms
 before it ran, twice an avoid step). So ``snarpy run`` keeps the higher brain (and its
 helper, which inherits its CPUs) on one half of the CPUs it may use and the lower brain
-(and its helper) on the other, for the run's length.
+(and its helper) on the other, for the run's length. A placed lower brain, its CPUs its
+own, polls its bridge for a while before it sleeps when it waits for the higher brain in
+lockstep (``snarpy.pml.directives.POLL_S``): its CPU then never goes to sleep between an
+avoid step's hand-overs, which on a virtual machine costs a slow wake-up and a cold
+cache each time.
 
 A sweep runs several runs at once, whose halves would pile onto the same CPUs: its runs
 leave the scheduler all of them, and so does any run with ``SNARPY_PIN=0``. Runs started
@@ -73,15 +77,19 @@ def _claim() -> int | None:
     return fd
 
 
+def unplaced() -> None:
+    """What ``place_sides`` gives back for a run it did not place: nothing."""
+
+
 def place_sides(lower_pid: int) -> Callable[[], None]:
     """Put the lower brain's process (``lower_pid``, before it starts its helper) on one
     half of the CPUs and this thread (the higher brain's: what it starts from now on
     inherits the other half) on the other, unless another run is placed already; what
-    gives this thread its CPUs back (and the lock)."""
+    gives this thread its CPUs back (and the lock): ``unplaced`` if it placed nothing."""
     split = halves()
     claim = None if split is None else _claim()
     if claim is None:
-        return lambda: None
+        return unplaced
     mine = os.sched_getaffinity(0)
     higher, lower = split
     _place(lower_pid, lower)

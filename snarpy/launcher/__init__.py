@@ -108,7 +108,8 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             watch.observe(brain.observe)
             watch.started()  # the live page's address is said once nothing failed to load
             wall_start = time.monotonic()
-            outcome = (start(brain, run, signals, lower)
+            placed = give_back not in (None, placement.unplaced)
+            outcome = (start(brain, run, signals, lower, placed)
                        or perform(brain, run, lower, signals, progress))
             signals.quiet = True  # a second Ctrl-C must not cut the outputs short
             summary = finish(brain, run, lower, outcome, wall_start)
@@ -131,14 +132,15 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
 
 
 def start(brain: HigherBrain, run: Run, signals: Signals,
-          lower: LowerBrain | RemoteLower) -> Outcome | None:
-    """Release the (gated) lower brain, then start the higher brain: None once both run,
-    or how the run ended if a Ctrl-C or SIGTERM came first (the lower brain is stopped,
-    and the run is finished like any other, so its summary says so)."""
+          lower: LowerBrain | RemoteLower, placed: bool = False) -> Outcome | None:
+    """Release the (gated) lower brain, told whether it is ``placed`` on CPUs of its own,
+    then start the higher brain: None once both run, or how the run ended if a Ctrl-C or
+    SIGTERM came first (the lower brain is stopped, and the run is finished like any
+    other, so its summary says so)."""
     run.clear_outputs()
     try:
         signals.check()
-        lower.release()
+        lower.release(placed)
         brain.start(run, lower, signals.check)
         signals.check()
     except KeyboardInterrupt as stop:

@@ -66,13 +66,14 @@ class LowerBrain:
             preexec_fn=child_preexec(os.getpid()), pass_fds=fds,
         )
 
-    def release(self) -> None:
-        """Let a gated lower brain open its bridge and run (it may have died meanwhile:
-        the handshake then says why)."""
+    def release(self, placed: bool = False) -> None:
+        """Let a gated lower brain open its bridge and run, told whether it is ``placed``
+        on CPUs of its own (``snarpy.placement``); it may have died meanwhile: the
+        handshake then says why."""
         if self.gated:
             self.gated = False
             try:
-                self.proc.stdin.write(b"go\n")
+                self.proc.stdin.write(b"go placed\n" if placed else b"go\n")
                 self.proc.stdin.close()
             except OSError:
                 pass
@@ -137,7 +138,7 @@ class RemoteLower:
     def __init__(self, endpoint: str, wait: float) -> None:
         self.endpoint, self.patience = endpoint, wait
 
-    def release(self) -> None:
+    def release(self, placed: bool = False) -> None:
         """It runs already, there."""
 
     def alive(self) -> bool:

@@ -109,6 +109,11 @@ READ_AHEAD = 6
 #: Prefetches in a row that find nothing before PMLc stops asking: its peer waits for each
 #: sleep's OK before it says what comes next (``Endpoint.prefetch``).
 PREFETCH_MISSES = 3
+#: How long a lockstep PMLc on CPUs of its own (``snarpy.placement``) polls its bridge
+#: before it blocks, waiting for the higher brain (``Bridge.poll``): longer than an avoid
+#: step's wait for the KL's next move (0.2-0.5 ms), short enough that a slow peer costs
+#: little CPU for nothing.
+POLL_S = 0.001
 
 
 class DirectiveError(SnarpyError):
@@ -256,7 +261,8 @@ class Endpoint:
     and ``gone_why`` says how it went.
     """
 
-    def __init__(self, options: Mapping[str, Any], finish: Callable[[str], None]) -> None:
+    def __init__(self, options: Mapping[str, Any], finish: Callable[[str], None],
+                 lockstep: bool = False) -> None:
         self.finish = finish
         self.agent = options.get("agent")
         self.directives: Counter[str] = Counter()
@@ -268,8 +274,8 @@ class Endpoint:
         self.last_heard = time.monotonic()
         self.bridge = options.get("bridge")
         self.owns_bridge = self.bridge is None
-        if options.get("gate") == "stdin":
-            _wait_for_go()
+        self.polls = False  # it polls the bridge before it blocks (POLL_S)
+        placed = options.get("gate") == "stdin" and _wait_for_go()
         self.endpoint = options.get("endpoint")
         self.opened = time.monotonic()
         self.first_by = self.opened + _option(options, "wait", float, math.inf, "seconds")
@@ -286,6 +292,8 @@ class Endpoint:
             if sys.stderr.isatty():
                 print(f"PMLc: waiting for the higher brain (agent 0) on /{prefix}.{q1} "
                       f"and /{prefix}.{q2}", file=sys.stderr)
+        if lockstep and placed:
+            self.polls = self.bridge.poll(POLL_S)
 
     def _listen(self, options: Mapping[str, Any]) -> None:
         """Open the bridge over ZeroMQ, listening; say where, and how to come."""
@@ -446,6 +454,8 @@ class Endpoint:
     def report(self) -> dict[str, Any]:
         """Keys for summary.json: the directives received by word, and the agent's name."""
         report: dict[str, Any] = {"directives": dict(self.directives)}
+        if self.polls:
+            report["polled_waits_s"] = POLL_S
         if self.gone_why is not None:
             report["peer_gone"] = self.gone_why
         if self.agent is not None:
@@ -453,15 +463,17 @@ class Endpoint:
         return report
 
 
-def _wait_for_go() -> None:
-    """Block until the launcher says ``go``; a run it calls off (end of input, a stop
-    signal) ends this process here, having opened nothing and written nothing."""
+def _wait_for_go() -> bool:
+    """Block until the launcher says ``go`` (``go placed``: this process has CPUs of its
+    own); whether placed. A run it calls off (end of input, a stop signal) ends this
+    process here, having opened nothing and written nothing."""
     try:
-        said = sys.stdin.readline().strip()
+        said = sys.stdin.readline().split()
     except KeyboardInterrupt:
-        said = ""
-    if said != "go":
+        said = []
+    if said[:1] != ["go"]:
         raise SystemExit(0)
+    return said[1:] == ["placed"]
 
 
 def _option(options: Mapping[str, Any], key: str, kind: type, default: Any, what: str) -> Any:

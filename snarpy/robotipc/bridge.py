@@ -179,6 +179,14 @@ class Bridge:
                 break
         return taken
 
+    def poll(self, seconds: float) -> bool:
+        """From now on, before blocking for the other side, look for it for up to
+        ``seconds`` (a busy wait); whether it will. For a process on CPUs of its own
+        whose waits are short and many (a lockstep lower brain): its CPU never goes to
+        sleep between them, and it sees the answer as soon as it comes. A hint a back
+        end may decline (False): the mqi back end polls its helper's output."""
+        return False
+
     def prefetch(self, most: int) -> bool:
         """Ask, without waiting for the answer, for up to ``most`` messages that have come
         by now; whether it was asked. What it finds is ``prefetched()``'s, and comes

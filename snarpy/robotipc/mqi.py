@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import select
 import subprocess
+import time
 import weakref
 from collections import deque
 from collections.abc import Sequence
@@ -100,6 +101,9 @@ def _start_helper(args: list[str]) -> subprocess.Popen:
 class MqiBridge(Bridge):
     """The paper's robotipc: requests to the mqI helper on its stdin, replies on its stdout."""
 
+    _poll_s = 0.0  # how long to look for a reply before blocking (poll)
+    _poller: select.poll | None = None
+
     def __init__(
         self, agent: int, q1: int | None, q2: int | None, prefix: str = DEFAULT_PREFIX,
         link: Link | None = None,
@@ -184,6 +188,8 @@ class MqiBridge(Bridge):
         """One reply as (word, rest); for ``MSG n`` the rest is the message itself."""
         buffer = self._buffer
         if not buffer:
+            if self._poll_s:
+                self._polled()
             chunk = _read(self._in, 65536)
             if chunk == b"OK\n":  # the commonest reply, the whole of what came in
                 return _OK
@@ -206,6 +212,13 @@ class MqiBridge(Bridge):
         if word == "MSG":
             rest = self._exact(int(rest)).decode(*ENCODING)
         return word, rest
+
+    def _polled(self) -> None:
+        """Look for the helper's output for up to ``poll``'s seconds (busy)."""
+        ready, clock = self._poller.poll, time.perf_counter
+        until = clock() + self._poll_s
+        while not ready(0) and clock() < until:
+            pass
 
     def _requests(self, data: bytes, count: int) -> list[tuple[str, str]]:
         """Write ``count`` requests in one go, then read their ``count`` replies.
@@ -380,6 +393,13 @@ class MqiBridge(Bridge):
         if word not in ("YES", "NO"):
             raise RobotIPCError(f"robotipc: unexpected reply to QUERY: {word!r}")
         return word == "YES"
+
+    def poll(self, seconds: float) -> bool:
+        if self._poller is None:
+            self._poller = select.poll()
+            self._poller.register(self._in, select.POLLIN)
+        self._poll_s = max(0.0, float(seconds))
+        return self._poll_s > 0
 
     def prefetch(self, most: int) -> bool:
         if self._fetching or self._held or self._closed or self._broken:

@@ -146,6 +146,21 @@ def test_a_prefetch_takes_what_has_come_and_gives_it_first_in_order(prefix, peer
 
 
 @pytest.mark.parametrize(("ours", "theirs"), PAIRS)
+def test_a_bridge_that_polls_before_it_blocks_still_waits_times_out_and_keeps_order(
+    prefix, peers, ours, theirs
+):
+    peer = peers("echo", 1, 1, 2, prefix, theirs)
+    with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:
+        assert bridge.poll(0.01) == (ours == "mqi")  # direct declines the hint
+        with pytest.raises(robotipc.ReceiveTimeout):
+            bridge.receive(timeout=0.05)  # nothing comes: polled, then waited, in time
+        echo_all(bridge, (f"DISTANCEQ {i}" for i in range(200)))
+        assert peer.finish() == 0
+        with pytest.raises(robotipc.PeerGone):
+            bridge.receive(timeout=5)
+
+
+@pytest.mark.parametrize(("ours", "theirs"), PAIRS)
 def test_query_is_false_until_the_other_side_sends(prefix, peers, ours, theirs):
     peers("ask", 1, 1, 2, prefix, theirs)
     with robotipc.initialize(0, 1, 2, backend=ours, prefix=prefix) as bridge:

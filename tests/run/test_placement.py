@@ -16,6 +16,7 @@ from support import processes, wait_until
 
 from snarpy import placement
 from snarpy.launcher import run_agent
+from snarpy.pml import directives
 
 CPUS = os.sched_getaffinity(0)
 two_or_more = pytest.mark.skipif(len(CPUS) < 2, reason="needs two CPUs or more to split")
@@ -42,9 +43,12 @@ def _sides() -> dict[str, set[int]]:
 
 def _run(prefix, tmp_path) -> list[dict[str, set[int]]]:
     seen = []
-    run_agent("avoid", duration=5, prefix=prefix, out_dir=tmp_path / "run",
-              progress=lambda *_: seen.append(_sides()))
+    summary = run_agent("avoid", duration=5, prefix=prefix, out_dir=tmp_path / "run",
+                        progress=lambda *_: seen.append(_sides()))
     assert seen, "the run never said how it was going"
+    # the lower brain polls its bridge before it blocks only on CPUs of its own
+    placed = seen[0]["lower"] != CPUS
+    assert summary.get("polled_waits_s") == (directives.POLL_S if placed else None)
     return seen
 
 

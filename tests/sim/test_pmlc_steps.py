@@ -6,8 +6,12 @@ in tests/run/test_reference.py hold that to what it was.)"""
 
 from __future__ import annotations
 
+import io
+import sys
 import time
 from collections import deque
+
+import pytest
 
 from snarpy import robotipc
 from snarpy.pml import directives
@@ -306,3 +310,39 @@ def test_a_clock_says_whether_a_sleep_ends_within_some_steps():
     for _ in range(3):
         clock.advanced()
     assert clock.wakes_within(2) and not clock.wakes_within(1)
+
+
+class Polled(Pipelining):
+    """A bridge that notes what ``poll`` it was asked for."""
+
+    def __init__(self) -> None:
+        super().__init__([])
+        self.polled: list[float] = []
+
+    def poll(self, seconds: float) -> bool:
+        self.polled.append(seconds)
+        return True
+
+
+@pytest.mark.parametrize(("said", "lockstep", "polls"), [
+    ("go placed\n", True, True),  # a placed lower brain in lockstep: it polls
+    ("go\n", True, False),  # unplaced: its CPUs are shared (a sweep, SNARPY_PIN=0)
+    ("go placed\n", False, False),  # realtime: it waits for the wall clock anyway
+])
+def test_a_lower_brain_polls_its_bridge_only_placed_and_in_lockstep(monkeypatch, said,
+                                                                   lockstep, polls):
+    monkeypatch.setattr(sys, "stdin", io.StringIO(said))
+    bridge = Polled()
+    endpoint = directives.Endpoint({"bridge": bridge, "gate": "stdin"}, finish=print,
+                                   lockstep=lockstep)
+    assert bridge.polled == ([directives.POLL_S] if polls else [])
+    assert ("polled_waits_s" in endpoint.report()) == polls
+
+
+def test_a_gate_that_is_not_go_ends_the_lower_brain_having_done_nothing(monkeypatch):
+    for said in ("", "stop\n", "gone placed\n"):
+        monkeypatch.setattr(sys, "stdin", io.StringIO(said))
+        bridge = Polled()
+        with pytest.raises(SystemExit):
+            directives.Endpoint({"bridge": bridge, "gate": "stdin"}, finish=print)
+        assert bridge.polled == []

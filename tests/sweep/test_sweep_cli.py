@@ -13,6 +13,9 @@ import pytest
 from sweep.places import make_place
 
 WALL_CLOCK = {"wall_seconds", "x_real_time"}  # the only figures that differ run to run
+# and how its lower brain waited: a run alone is placed on CPUs of its own (and polls its
+# bridge), a sweep's are not
+WALL_CLOCK |= {"polled_waits_s"}
 
 
 @pytest.fixture(scope="module")
