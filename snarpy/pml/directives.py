@@ -250,8 +250,10 @@ class Endpoint:
     agent (the higher brain's name, for the summary); bridge (an open bridge to use
     instead, for tests); gate (``stdin``: before opening the bridge, wait for the line
     ``go`` on standard input, and end the process quietly, with no outputs, on anything
-    else: how a launcher lets the lower brain load while the higher brain loads).
-    ``finish(reason)`` ends the run: "peer gone", "idle timeout".
+    else: how a launcher lets the lower brain load while the higher brain loads; ``go
+    placed`` says this process has CPUs of its own, and with ``lockstep`` it then polls
+    its bridge for up to ``POLL_S`` before it blocks). ``finish(reason)`` ends the run:
+    "peer gone", "idle timeout".
 
     Over ZeroMQ (``snarpy lower --listen``): endpoint (where to listen, e.g.
     ``tcp://127.0.0.1:5555``; then q1, q2 and prefix are unused), key (a CURVE key file),

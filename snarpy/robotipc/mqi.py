@@ -255,6 +255,8 @@ class MqiBridge(Bridge):
             raise RobotIPCError("robotipc: this bridge has been shut down")
         if self._broken:
             raise RobotIPCError("robotipc: this bridge broke earlier; shut it down")
+        if not data:  # only replies owed to read (a prefetch's, posted SENDs')
+            return
         self._broken = True  # a write cut short leaves the helper inside a request
         try:
             written = os.write(self._out, data)  # all of it, as a rule
