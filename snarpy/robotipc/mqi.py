@@ -220,6 +220,11 @@ class MqiBridge(Bridge):
         while not ready(0) and clock() < until:
             pass
 
+    def _collect(self) -> None:
+        """Read a prefetch's replies, if they are owed: what it found is then held."""
+        if self._fetching:
+            self._requests(b"", 0)
+
     def _requests(self, data: bytes, count: int) -> list[tuple[str, str]]:
         """Write ``count`` requests in one go, then read their ``count`` replies.
 
@@ -328,8 +333,7 @@ class MqiBridge(Bridge):
 
     def receive(self, timeout: float | None = None) -> str:
         request = _RECEIVE if timeout is None else _receive_request(check_timeout(timeout))
-        if self._fetching:  # what a prefetch found comes first
-            self._requests(b"", 0)
+        self._collect()  # what a prefetch found comes first
         if self._held:
             return self._held.popleft()
         word, rest = self._one(request)
@@ -339,8 +343,7 @@ class MqiBridge(Bridge):
         return self.receive_waiting(timeout, 1, messages)[0]
 
     def receive_all(self, count: int, sending: Sequence[str] = ()) -> list[str]:
-        if self._fetching:
-            self._requests(b"", 0)
+        self._collect()
         if self._held:  # what is held comes first: keep the order
             return super().receive_all(count, sending)
         replies = self._requests(self._sends(sending) + b"RECEIVE\n" * count,
@@ -364,8 +367,7 @@ class MqiBridge(Bridge):
     def receive_waiting(self, timeout: float | None = None, most: int = 1,
                         sending: Sequence[str] = ()) -> list[str]:
         wait = check_timeout(timeout)
-        if self._fetching:
-            self._requests(b"", 0)
+        self._collect()
         if self._held:  # what is to come is not the next message: keep the order
             self.send_all(sending)
             return [self._held.popleft() for _ in range(min(most, len(self._held)))]
@@ -386,8 +388,7 @@ class MqiBridge(Bridge):
 
     def query(self, timeout: float | None = None) -> bool:
         wait = 0.0 if timeout is None else check_timeout(timeout)
-        if self._fetching:
-            self._requests(b"", 0)
+        self._collect()
         if self._held:
             return True
         [(word, rest)] = self._requests(b"QUERY\n" if wait == 0 else b"QUERY %d\n" % _ms(wait), 1)
@@ -411,8 +412,7 @@ class MqiBridge(Bridge):
         return True
 
     def prefetched(self) -> list[str]:
-        if self._fetching:
-            self._requests(b"", 0)
+        self._collect()
         taken = list(self._held)
         self._held.clear()
         return taken
