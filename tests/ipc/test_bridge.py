@@ -304,6 +304,19 @@ def test_our_own_helper_dying_is_a_clear_error(prefix):
             bridge.send("x")
 
 
+def test_our_own_helper_gone_before_a_prefetch_is_a_clear_error_and_leaves_no_queue(prefix):
+    with robotipc.initialize(0, 1, 2, backend="mqi", prefix=prefix) as bridge:
+        bridge._proc.kill()
+        bridge._proc.wait()
+        with pytest.raises(robotipc.PeerGone, match="mqI helper exited"):
+            bridge.prefetch(6)  # nothing reads the requests
+        assert bridge.prefetched() == []  # it asked for nothing: nothing is owed or lost
+        with pytest.raises(robotipc.RobotIPCError, match="broke earlier"):
+            bridge.receive(timeout=1)
+    assert not queue_exists(robotipc.queue_name(1, prefix))
+    assert not queue_exists(robotipc.queue_name(2, prefix))
+
+
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_message_left_by_an_earlier_run_is_never_delivered(prefix, peers, backend):
     # An earlier run crashed: its helper (long dead) said hello and sent data that was

@@ -302,6 +302,18 @@ def test_a_peer_that_waits_for_each_ok_is_not_prefetched_for_after_three_misses(
     assert higher.replies[::2] == ["OK"] * 10 + ["BYE"]  # each with its reading
 
 
+def test_a_peer_gone_when_a_sleep_prefetches_ends_the_run_with_its_outputs(tmp_path):
+    class Gone(Thinking):
+        def prefetch(self, most: int) -> bool:
+            raise robotipc.PeerGone("robotipc: the other brain is gone (peer shut down)")
+
+    summary = run_brain("PMLc", world="walls", duration=60, options={"bridge": Gone(5)},
+                        out_dir=tmp_path / "out")
+    assert summary["ended"] == "peer gone" and summary["directives"]["SLEEP"] == 1
+    assert summary["sim_seconds"] == 0.2  # it ends at the tick it heard so: the sleep's last
+    assert (tmp_path / "out" / "summary.json").is_file()
+
+
 def test_a_clock_says_whether_a_sleep_ends_within_some_steps():
     clock = Clock(0.05, "lockstep", gated=True)
     assert not clock.wakes_within(100)  # nobody sleeps
