@@ -7,6 +7,7 @@ the launcher while the run is on (``snarpy.launcher``).
 from __future__ import annotations
 
 import signal
+import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -24,13 +25,16 @@ class Interrupted(KeyboardInterrupt):
 
 class Signals:
     """While a run is on, SIGINT and SIGTERM raise ``Interrupted``, and are remembered:
-    if the raise is lost (it can be, inside a finalizer), ``check()`` raises it again at
-    the next step, so a Ctrl-C is never lost. A context manager; restores the handlers."""
+    if the raise is lost (it can be, inside a finalizer or a weakref callback, such as
+    an import lock's), ``check()`` raises it again at the next step, so a Ctrl-C is never
+    lost, and Python's report of the lost one ("Exception ignored in ...", a traceback
+    on stderr) is not printed. A context manager; restores the handlers and the hook."""
 
     def __init__(self) -> None:
         self.received: int | None = None
         self.quiet = False  # while finishing: remember, do not raise
         self._saved: dict[int, Any] = {}
+        self._hook = sys.unraisablehook
 
     def _handle(self, signum: int, frame: object) -> None:
         first = self.received is None
@@ -43,7 +47,13 @@ class Signals:
         if self.received is not None and not self.quiet:
             raise Interrupted(self.received)
 
+    def _unraisable(self, unraisable: Any) -> None:
+        # a stop raised where Python cannot pass it on is remembered (check raises it)
+        if not isinstance(unraisable.exc_value, Interrupted):
+            self._hook(unraisable)
+
     def __enter__(self) -> Signals:
+        self._hook, sys.unraisablehook = sys.unraisablehook, self._unraisable
         for signum in STOPPING:
             self._saved[signum] = signal.signal(signum, self._handle)
         # inside another (``snarpy run``'s, around the launcher's): a signal the outer one
@@ -56,6 +66,7 @@ class Signals:
     def __exit__(self, *exc: object) -> None:
         for signum, handler in self._saved.items():
             signal.signal(signum, handler)
+        sys.unraisablehook = self._hook
 
 
 def stop_within(error: BaseException) -> KeyboardInterrupt | None:

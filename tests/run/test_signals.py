@@ -6,6 +6,7 @@ from __future__ import annotations
 import gc
 import os
 import signal
+import sys
 import time
 import weakref
 
@@ -44,3 +45,25 @@ def test_a_stop_lost_before_the_launcher_took_over_is_raised_at_its_first_check(
                 inner.check()
     assert stop.value.ended == "terminated"
 
+
+
+def test_a_stop_whose_raise_is_lost_is_not_reported_but_other_lost_errors_are(monkeypatch):
+    # Python reports a raise it drops ("Exception ignored in ...", a traceback on
+    # stderr); a stop that Signals remembers is not one to report (check raises it)
+    reported = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: reported.append(u.exc_type))
+
+    class Thing:
+        pass
+
+    with Signals() as signals:
+        _signal_inside_a_weakref_callback(signal.SIGINT)
+        thing = Thing()
+        ref = weakref.ref(thing, lambda _: 1 / 0)  # a real error, dropped the same way
+        del thing
+        gc.collect()
+        assert ref() is None and signals.received == signal.SIGINT
+        with pytest.raises(Interrupted):
+            signals.check()
+    assert reported == [ZeroDivisionError]
+    assert sys.unraisablehook is not signals._unraisable  # given back
