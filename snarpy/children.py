@@ -249,6 +249,14 @@ class EarlyLower:
             self.close()
             raise
 
+    @classmethod
+    def taking(cls, proc: Any, stderr: BinaryIO) -> EarlyLower:
+        """One started elsewhere (forked by a warm process: ``snarpy.launcher.warm``):
+        ``proc`` has what of ``Popen`` the launcher uses, ``stderr`` is its stderr."""
+        self = cls.__new__(cls)
+        self.sent, self.proc, self.stderr = False, proc, stderr
+        return self
+
     def send(self, argv: list[str]) -> None:
         """Give it its command line; it is then the caller's (a ``LowerBrain``)."""
         self.sent = True

@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING, Any
 from snarpy import placement, robotipc
 from snarpy.children import EarlyLower
 from snarpy.errors import SnarpyError
+from snarpy.launcher import warm
 from snarpy.launcher.higher import ChildBrain, HigherBrain, KLBrain, Progress
 from snarpy.launcher.lower import END_TIMEOUT_S, START_TIMEOUT_S, LowerBrain, RemoteLower
 from snarpy.launcher.runs import OUTPUTS, Remote, Run
@@ -96,6 +97,8 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             gated = brain.lower_brain == "PMLc"
             if not gated:
                 brain.prepare(run)
+            if early is None and run.remote is None and watch.feed_fd is None and not run.gui:
+                early = warm.early_lower(run.label())  # None: B is spawned
             with held():  # a Ctrl-C while B forks comes once `lower` is known, to stop it
                 lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
                          else LowerBrain(run.lower_args(brain.lower_duration(run)),

@@ -86,6 +86,9 @@ class LowerBrain:
         self.stderr.seek(0)
         lines = self.stderr.read().decode(errors="replace").strip().splitlines()
         status = self.proc.poll()
+        lost = getattr(self.proc, "lost", None)  # forked warm (snarpy.launcher.warm)
+        if lost:
+            return lost
         if status is not None and status < 0:  # a signal: it had no say
             how = ended_how(status)
             return f"{lines[-1].removeprefix('snarpy: error: ')} ({how})" if lines else how

@@ -6,7 +6,7 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from snarpy import robotipc
+from snarpy import early, robotipc
 from snarpy.errors import SnarpyError
 from snarpy.options import (
     check_duration,
@@ -81,6 +81,11 @@ class Run:
                 "--set", f"agent={self.name}"]
         return (args + ["--realtime"] * self.realtime + ["--gui"] * self.gui
                 + ["--no-replay"] * (not self.replay))
+
+    def label(self) -> list[str]:
+        """What process B shows in ps when it is not started with its own command line
+        (forked warm: ``snarpy.launcher.warm``): whose it is, by the run's out dir."""
+        return early.command(["run_agent", self.name, "--out", str(self.out)])
 
     def lower_ended(self) -> str | None:
         """How the lower brain's summary says the run ended (None: it wrote none)."""

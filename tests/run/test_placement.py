@@ -33,7 +33,10 @@ def _sides() -> dict[str, set[int]]:
     """The CPUs of this process, its helper, its process B and B's helper, as now."""
     table = processes()
     kids = [(pid, cmd) for pid, (parent, cmd) in table.items() if parent == os.getpid()]
-    [b] = [pid for pid, cmd in kids if " snarpy.sim " in cmd or "-m snarpy.sim" in cmd]
+    # B is this process's child, or its warm process's (snarpy.launcher.warm)
+    warm = {pid for pid, cmd in kids if "snarpy.sim.warm" in cmd}
+    [b] = [pid for pid, (parent, cmd) in table.items() if parent in warm
+           or (parent == os.getpid() and (" snarpy.sim " in cmd or "-m snarpy.sim " in cmd))]
     [ours] = [pid for pid, cmd in kids if "/bin/mqi " in cmd]
     [theirs] = [pid for pid, (parent, cmd) in table.items()
                 if parent == b and "/bin/mqi " in cmd]

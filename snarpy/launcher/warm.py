@@ -1,0 +1,249 @@
+"""Process B forked warm, for a process that runs one run after another.
+
+``snarpy run`` is one run, and spawns its process B in its first milliseconds
+(``snarpy.early``). A Python process that calls ``run_agent`` (or ``run_asking``) again
+and again would start each run's B afresh, Python, numpy and pybullet loading while the
+higher brain waits: 0.12-0.25 s of every run here, a quarter of a 300-robot-second one.
+So the first such run starts a warm process (``python -m snarpy.sim.warm``, which says
+how it works) and takes its B from it, and so does every later one: B is forked, loaded,
+with a physics client open, and the run's own work (the world, the robot) is all that is
+left before it meets its higher brain.
+
+The warm process is this process's child, idle between runs, and ends with it (when its
+socket's other end here closes: at exit, on ``close()``, or when this process dies,
+however). Each B it forks is a run's process B as any other (``LowerBrain`` over an
+``EarlyLower``): in this process's directory and environment as they are when the run
+starts, placed, stopped and waited for the same way, and gone when its run is; it ends
+cleanly (SIGTERM: its outputs are written) should the warm process go first.
+``SNARPY_WARM=0`` spawns each B afresh instead, as does a run whose B would need more
+than a forked one has (a window: ``--gui``; the live view's pipe: ``--view``). A warm
+process that has died is started anew for the next run; one that cannot start leaves
+that run to spawn its B.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import json
+import os
+import select
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+from snarpy.children import EarlyLower, until_gone
+
+OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
+START_TIMEOUT_S = 60.0  # the warm process loads in about 0.2 s here
+LOST = 255  # the status of a B whose warm process died before it could say
+_SLICE_S = 0.05  # the longest a wait for a B's end holds the replies to itself
+
+
+class WarmGone(Exception):
+    """The warm process has ended (or never started): spawn B the ordinary way."""
+
+
+class WarmB:
+    """A process B forked by the warm process: what of ``subprocess.Popen`` the launcher
+    uses. Its exit status comes from the warm process, its parent."""
+
+    def __init__(self, warm: Warm, pid: int, stdin, args: list[str]) -> None:
+        self.warm, self.pid, self.stdin, self.args = warm, pid, stdin, args
+        self.returncode: int | None = None
+
+    @property
+    def lost(self) -> str | None:
+        """Why its exit status is not known (its warm process died first), or None."""
+        if self.returncode == LOST and self.warm.gone:
+            return "its warm process died first, and it was stopped with it"
+        return None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            self.returncode = self.warm.status(self.pid, 0.0)
+        return self.returncode
+
+    def wait(self, timeout: float | None = None) -> int:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while self.poll() is None:
+            left = None if deadline is None else deadline - time.monotonic()
+            if left is not None and left <= 0:
+                raise subprocess.TimeoutExpired(self.args, timeout)
+            self.returncode = self.warm.status(self.pid, left)
+        return self.returncode
+
+    def send_signal(self, sig: int) -> None:
+        if self.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(self.pid, sig)
+
+    def kill(self) -> None:
+        self.send_signal(signal.SIGKILL)
+
+
+class Warm:
+    """This process's warm process: ``fork`` gives a B from it."""
+
+    def __init__(self) -> None:
+        here, there = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
+        self.stderr = tempfile.TemporaryFile()  # why it died, should it
+        # no pool of BLAS threads in a process that forks (unless the user chose one)
+        env = {"OPENBLAS_NUM_THREADS": "1", **os.environ}
+        try:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "snarpy.sim.warm", str(there.fileno())],
+                pass_fds=(there.fileno(),), stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL, stderr=self.stderr, env=env,
+                process_group=0)  # a Ctrl-C at the terminal is the launcher's to pass on
+        except OSError as error:
+            here.close()
+            self.stderr.close()
+            raise WarmGone(str(error)) from error
+        finally:
+            there.close()
+        self.link = here
+        self.gone = False
+        self._lock = threading.Lock()  # one request at a time; one reader of the replies
+        self._ended: dict[int, int] = {}  # pid -> status, for Bs not yet asked about
+
+    def fork(self, label: list[str]) -> EarlyLower:
+        """A B, waiting for its command line (``EarlyLower``'s ``send``); ``label``: the
+        command line it shows in ps. ``WarmGone`` if the warm process has ended."""
+        stderr = tempfile.TemporaryFile()
+        read, write = os.pipe()
+        request = {"cwd": os.getcwd(), "env": dict(os.environ), "label": label}
+        try:
+            with self._lock:
+                if self.gone:
+                    raise WarmGone("ended")
+                try:
+                    socket.send_fds(self.link, [json.dumps(request).encode()],
+                                    [read, stderr.fileno()])
+                except OSError as error:
+                    self.gone = True
+                    raise WarmGone(str(error)) from error
+                pid = self._started(time.monotonic() + START_TIMEOUT_S)
+        except BaseException:
+            os.close(write)
+            stderr.close()
+            raise
+        finally:
+            os.close(read)
+        return EarlyLower.taking(WarmB(self, pid, os.fdopen(write, "wb"), label), stderr)
+
+    def _started(self, deadline: float) -> int:
+        """The pid in the reply to the request just sent (exits said meanwhile are kept)."""
+        while True:
+            line = self._next(deadline - time.monotonic())
+            if line is None:
+                self.gone = True
+                raise WarmGone("it did not answer")
+            word, _, rest = line.partition(" ")
+            if word == "started":
+                return int(rest)
+            if word == "failed":
+                raise WarmGone(rest)
+
+    def status(self, pid: int, timeout: float | None) -> int | None:
+        """B ``pid``'s exit status, waiting up to ``timeout`` s for it (None: for as long
+        as it takes); None if it has not ended. A B whose warm process is gone is waited
+        for by its pid; its status is then ``LOST``. (The replies are read in slices, so
+        that another run's request is not held up meanwhile.)"""
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            with self._lock:
+                if pid not in self._ended and not self.gone:
+                    self._next(_SLICE_S if deadline is None
+                               else max(0.0, min(_SLICE_S, deadline - time.monotonic())))
+                if pid in self._ended:
+                    return self._ended.pop(pid)
+            if self.gone:
+                left = None if deadline is None else deadline - time.monotonic()
+                if _alive(pid) and (left is None or left > 0):
+                    until_gone(pid, 1e9 if left is None else left, lambda: _alive(pid))
+                return None if _alive(pid) else LOST
+            if deadline is not None and time.monotonic() >= deadline:
+                return None
+
+    def _next(self, timeout: float | None) -> str | None:
+        """The next reply, as a line; an exit is kept for ``status``. None on timeout,
+        or (with ``gone`` set) at the socket's end."""
+        ready, _, _ = select.select([self.link], [], [], timeout)
+        if not ready:
+            return None
+        try:
+            packet = self.link.recv(4096)
+        except OSError:
+            packet = b""
+        if not packet:
+            self.gone = True
+            return None
+        line = packet.decode()
+        word, _, rest = line.partition(" ")
+        if word == "exit":
+            pid, status = rest.split()
+            self._ended[int(pid)] = int(status)
+        return line
+
+    def close(self) -> None:
+        """End the warm process (its Bs, should any still run, are sent SIGTERM)."""
+        self.gone = True
+        with contextlib.suppress(OSError):
+            self.link.close()
+        with contextlib.suppress(subprocess.TimeoutExpired):
+            self.proc.wait(timeout=5)
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        self.stderr.close()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+_warm: Warm | None = None
+_warm_lock = threading.Lock()
+
+
+def early_lower(label: list[str]) -> EarlyLower | None:
+    """Process B for a run, forked from this process's warm process (started now if it
+    is not running); None where it cannot be (``SNARPY_WARM=0``, no warm process to be
+    had): the run then spawns its B."""
+    global _warm
+    if os.environ.get(OFF) == "0":
+        return None
+    with _warm_lock:
+        for _ in range(2):  # one that died since the last run is started anew, once
+            try:
+                if _warm is None or _warm.gone:
+                    if _warm is not None:
+                        _warm.close()
+                    _warm = Warm()
+                return _warm.fork(label)
+            except WarmGone:
+                if _warm is not None:
+                    _warm.close()
+                    _warm = None
+    return None
+
+
+@atexit.register
+def close() -> None:
+    """End this process's warm process, if it has one (the next run starts another)."""
+    global _warm
+    with _warm_lock:
+        if _warm is not None:
+            _warm.close()
+            _warm = None
