@@ -15,7 +15,13 @@ pybullet loaded already, where the agent starts a process B, which loads them (0
 of a 3-second run here). So ``agent_to_brain_loop_ratio`` compares the two tick loops
 alone, each timed by the same runner (``x_real_time`` in each summary: B's loop for the
 agent), the steady speed an avoid step's cost sets; ``agent_to_brain_speed_ratio`` the
-whole calls.
+whole calls. Like any process that runs one run after another, this one forks each run's
+process B from its warm process (``snarpy.launcher.warm``; the first run here starts it),
+with Python, numpy, pybullet and Pillow loaded, as the brain has them loaded in this
+process. The same agent with its B spawned afresh each time (``SNARPY_WARM=0``: what a
+single ``run_agent`` call in a new process pays; ``snarpy run`` starts its B in its first
+milliseconds instead) runs in the same loop: ``spawned_b_agent`` and
+``spawned_b_agent_to_brain_speed_ratio``.
 
 In the same run, with the same world, seeds and simulated time, the foreign higher
 brains drive the same PMLc: the Lisp avoid agent (SBCL), the Prolog one (SWI-Prolog) and
@@ -63,7 +69,7 @@ from pathlib import Path
 from snarpy import robotipc
 from snarpy.asking import run_asking
 from snarpy.foreign import higher_command
-from snarpy.launcher import ChildBrain, Remote, run_agent
+from snarpy.launcher import ChildBrain, Remote, run_agent, warm
 from snarpy.reasoner import Client
 from snarpy.resources import data_dir
 from snarpy.sim import run_brain
@@ -132,6 +138,19 @@ def run_foreign(command: list[str], world: str, duration: float, seed: int, out:
     summary."""
     return run_agent("avoid", world=world, duration=duration, seed=seed, out_dir=out,
                      higher=ChildBrain(command, name="avoid"))
+
+
+def spawned(**kwargs) -> dict:
+    """The avoid agent with its process B spawned afresh (``SNARPY_WARM=0``)."""
+    before = os.environ.get(warm.OFF)
+    os.environ[warm.OFF] = "0"
+    try:
+        return run_agent("avoid", **kwargs)
+    finally:
+        if before is None:
+            del os.environ[warm.OFF]
+        else:
+            os.environ[warm.OFF] = before
 
 
 def ask_round_trip(asks: int = 2000) -> dict:
@@ -224,6 +243,7 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
     """The agent, the brain, the asking brain and the foreign brains, alternately."""
     agent_x, brain_x, asking_x, ratios = [], [], [], []
     agent_loop, brain_loop = [], []
+    spawned_x, spawned_ratios, spawned_loop = [], [], []
     agent_last = brain_last = asking_last = None
     brains = foreign_brains()
     foreign_x: dict[str, list[float]] = {name: [] for name in brains}
@@ -238,6 +258,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
             foreign_x[name].append(foreign_last[name]["sim_seconds"] / wall)
         wall_a, agent_last = timed(run_agent, agent="avoid", world=args.world,
                                    duration=args.duration, seed=i, out_dir=tmp / f"agent{i}")
+        wall_s, spawned_last = timed(spawned, world=args.world, duration=args.duration,
+                                     seed=i, out_dir=tmp / f"spawned{i}")
         wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
                                    duration=args.duration, seed=i, out_dir=tmp / f"brain{i}")
         wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
@@ -247,6 +269,9 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         agent_x.append(agent_last["sim_seconds"] / wall_a)
         brain_x.append(brain_last["sim_seconds"] / wall_b)
         ratios.append(agent_x[-1] / brain_x[-1])
+        spawned_x.append(spawned_last["sim_seconds"] / wall_s)
+        spawned_ratios.append(spawned_x[-1] / brain_x[-1])
+        spawned_loop.append(spawned_last["x_real_time"])
         agent_loop.append(agent_last["x_real_time"])
         brain_loop.append(brain_last["x_real_time"])
         if over_tcp:
@@ -270,6 +295,8 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
         "agent_to_brain_speed_ratio": round(statistics.median(ratios), 3),
         "agent_to_brain_loop_ratio": round(statistics.median(
             [a / b for a, b in zip(agent_loop, brain_loop, strict=True)]), 3),
+        "spawned_b_agent": _speed(spawned_x, spawned_loop, spawned_last, "acts_performed"),
+        "spawned_b_agent_to_brain_speed_ratio": round(statistics.median(spawned_ratios), 3),
         **zmq_figures(zmq_x, zmq_ratios, zmq_last),
         **{f"{name}_x_real_time": round(statistics.median(xs), 1)
            for name, xs in foreign_x.items()},
