@@ -17,8 +17,9 @@ starts, placed, stopped and waited for the same way, and gone when its run is; i
 cleanly (SIGTERM: its outputs are written) should the warm process go first.
 ``SNARPY_WARM=0`` spawns each B afresh instead, as does a run whose B would need more
 than a forked one has (a window: ``--gui``; the live view's pipe: ``--view``). A warm
-process that has died is started anew for the next run; one that cannot start leaves
-that run to spawn its B.
+process that has died is started anew for the next run; where one cannot start, every
+run spawns its B. A child forked from this process (``multiprocessing``) does not share
+it: its first run starts one of its own.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import time
 from snarpy.children import EarlyLower, until_gone
 
 OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
+COMMAND = ["-m", "snarpy.sim.warm"]  # the warm process (its socket's number follows)
 START_TIMEOUT_S = 60.0  # the warm process loads in about 0.2 s here
 LOST = 255  # the status of a B whose warm process died before it could say
 _SLICE_S = 0.05  # the longest a wait for a B's end holds the replies to itself
@@ -96,7 +98,7 @@ class Warm:
         env = {"OPENBLAS_NUM_THREADS": "1", **os.environ}
         try:
             self.proc = subprocess.Popen(
-                [sys.executable, "-m", "snarpy.sim.warm", str(there.fileno())],
+                [sys.executable, *COMMAND, str(there.fileno())],
                 pass_fds=(there.fileno(),), stdin=subprocess.DEVNULL,
                 stdout=subprocess.DEVNULL, stderr=self.stderr, env=env,
                 process_group=0)  # a Ctrl-C at the terminal is the launcher's to pass on
@@ -215,19 +217,21 @@ def _alive(pid: int) -> bool:
 
 _warm: Warm | None = None
 _warm_lock = threading.Lock()
+_unavailable = False  # a warm process failed before it forked anything: none is tried again
 
 
 def early_lower(label: list[str]) -> EarlyLower | None:
     """Process B for a run, forked from this process's warm process (started now if it
     is not running); None where it cannot be (``SNARPY_WARM=0``, no warm process to be
     had): the run then spawns its B."""
-    global _warm
-    if os.environ.get(OFF) == "0":
+    global _warm, _unavailable
+    if os.environ.get(OFF) == "0" or _unavailable:
         return None
     with _warm_lock:
         for _ in range(2):  # one that died since the last run is started anew, once
+            fresh = _warm is None or _warm.gone
             try:
-                if _warm is None or _warm.gone:
+                if fresh:
                     if _warm is not None:
                         _warm.close()
                     _warm = Warm()
@@ -236,6 +240,9 @@ def early_lower(label: list[str]) -> EarlyLower | None:
                 if _warm is not None:
                     _warm.close()
                     _warm = None
+                if fresh:  # it never started: this install cannot have one (B says why)
+                    _unavailable = True
+                    return None
     return None
 
 
@@ -247,3 +254,18 @@ def close() -> None:
         if _warm is not None:
             _warm.close()
             _warm = None
+
+
+def _forget_in_child() -> None:
+    """In a child forked from this process (multiprocessing, say): the warm process is
+    the parent's, and its replies the parent's to read; the child's first run starts one
+    of its own."""
+    global _warm, _warm_lock
+    if _warm is not None:
+        with contextlib.suppress(OSError):
+            _warm.link.close()  # the child's copy only: the parent's stays open
+        _warm = None
+    _warm_lock = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_forget_in_child)

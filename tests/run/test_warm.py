@@ -146,3 +146,43 @@ def test_the_warm_process_ends_with_its_caller(tmp_path, prefix, how):
         caller.kill()
     caller.wait(timeout=60)
     assert wait_until(lambda: pid not in processes(), timeout=10)
+
+
+def _run_in_forked_child(out: str, prefix: str, answer) -> None:
+    try:
+        summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=out)
+        answer.send((summary["ended"], _warm_pid()))
+    except BaseException as error:  # noqa: BLE001 - the parent is told what went wrong
+        answer.send((repr(error), 0))
+
+
+def test_a_child_forked_after_a_run_has_a_warm_process_of_its_own(prefix, tmp_path):
+    import multiprocessing
+
+    run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "parent")
+    ours = _warm_pid()
+    fork = multiprocessing.get_context("fork")
+    here, there = fork.Pipe()
+    child = fork.Process(target=_run_in_forked_child,
+                         args=(str(tmp_path / "child"), prefix, there))
+    child.start()
+    assert here.poll(120), "the forked child's run never ended"
+    ended, theirs = here.recv()
+    child.join(timeout=30)
+    assert ended == "duration" and theirs not in (0, ours)
+    assert wait_until(lambda: theirs not in processes(), timeout=10)  # gone with the child
+    summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "again")
+    assert summary["ended"] == "duration" and _warm_pid() == ours  # ours still serves us
+
+
+def test_where_no_warm_process_can_start_runs_spawn_their_b(prefix, tmp_path, monkeypatch):
+    warm.close()
+    monkeypatch.setattr(warm, "COMMAND", ["-c", "import sys; sys.exit(3)"])  # a broken one
+    monkeypatch.setattr(warm, "_unavailable", False)
+    for name in ("a", "b"):
+        parents: list[int] = []
+        summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / name,
+                            progress=_parent_of_b(parents))
+        assert summary["ended"] == "duration"
+        assert parents == [os.getpid()]  # spawned, as without a warm process
+        assert warm._unavailable and warm._warm is None  # tried once, then not again
