@@ -29,15 +29,15 @@ import contextlib
 import json
 import os
 import select
-import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import threading
 import time
+from typing import BinaryIO
 
-from snarpy.children import EarlyLower, until_gone
+from snarpy.children import EarlyLower, Forked, until_gone
 
 OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
 COMMAND = ["-m", "snarpy.sim.warm"]  # the warm process (its socket's number follows)
@@ -50,13 +50,14 @@ class WarmGone(Exception):
     """The warm process has ended (or never started): spawn B the ordinary way."""
 
 
-class WarmB:
+class WarmB(Forked):
     """A process B forked by the warm process: what of ``subprocess.Popen`` the launcher
-    uses. Its exit status comes from the warm process, its parent."""
+    uses (signalled as ``Forked`` is). Its exit status comes from the warm process, its
+    parent."""
 
-    def __init__(self, warm: Warm, pid: int, stdin, args: list[str]) -> None:
-        self.warm, self.pid, self.stdin, self.args = warm, pid, stdin, args
-        self.returncode: int | None = None
+    def __init__(self, warm: Warm, pid: int, stdin: BinaryIO, args: list[str]) -> None:
+        super().__init__(pid, stdin, args)
+        self.warm = warm
 
     @property
     def lost(self) -> str | None:
@@ -78,14 +79,6 @@ class WarmB:
                 raise subprocess.TimeoutExpired(self.args, timeout)
             self.returncode = self.warm.status(self.pid, left)
         return self.returncode
-
-    def send_signal(self, sig: int) -> None:
-        if self.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(self.pid, sig)
-
-    def kill(self) -> None:
-        self.send_signal(signal.SIGKILL)
 
 
 class Warm:
