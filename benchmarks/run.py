@@ -258,10 +258,11 @@ def speeds(args: argparse.Namespace, tmp: Path) -> dict:
             foreign_x[name].append(foreign_last[name]["sim_seconds"] / wall)
         wall_a, agent_last = timed(run_agent, agent="avoid", world=args.world,
                                    duration=args.duration, seed=i, out_dir=tmp / f"agent{i}")
-        wall_s, spawned_last = timed(spawned, world=args.world, duration=args.duration,
-                                     seed=i, out_dir=tmp / f"spawned{i}")
         wall_b, brain_last = timed(run_brain, brain="Avoid", world=args.world,
                                    duration=args.duration, seed=i, out_dir=tmp / f"brain{i}")
+        # (after the brain: each ratio's two runs side by side, as the machine's speed drifts)
+        wall_s, spawned_last = timed(spawned, world=args.world, duration=args.duration,
+                                     seed=i, out_dir=tmp / f"spawned{i}")
         wall_c, asking_last = timed(run_asking, brain="AskingAvoid", kl_file=RULES,
                                     world=args.world, duration=args.duration, seed=i,
                                     out_dir=tmp / f"asking{i}")
