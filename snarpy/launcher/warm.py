@@ -37,7 +37,7 @@ import threading
 import time
 from typing import BinaryIO
 
-from snarpy.children import EarlyLower, Forked, until_gone
+from snarpy.children import EarlyLower, Forked
 
 OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
 COMMAND = ["-m", "snarpy.sim.warm"]  # the warm process (its socket's number follows)
@@ -61,8 +61,9 @@ class WarmB(Forked):
 
     @property
     def lost(self) -> str | None:
-        """Why its exit status is not known (its warm process died first), or None."""
-        if self.returncode == LOST and self.warm.gone:
+        """Why it ended, if its warm process died first (the kernel then stopped it,
+        and its status, if known at all, says only that); else None."""
+        if self.returncode is not None and self.pid in self.warm.orphaned:
             return "its warm process died first, and it was stopped with it"
         return None
 
@@ -105,6 +106,7 @@ class Warm:
         self.gone = False
         self._lock = threading.Lock()  # one request at a time; one reader of the replies
         self._ended: dict[int, int] = {}  # pid -> status, for Bs not yet asked about
+        self.orphaned: set[int] = set()  # Bs that ended after the warm process had
 
     def fork(self, label: list[str]) -> EarlyLower:
         """A B, waiting for its command line (``EarlyLower``'s ``send``); ``label``: the
@@ -158,10 +160,11 @@ class Warm:
                 if pid in self._ended:
                     return self._ended.pop(pid)
             if self.gone:
-                left = None if deadline is None else deadline - time.monotonic()
-                if _alive(pid) and (left is None or left > 0):
-                    until_gone(pid, 1e9 if left is None else left, lambda: _alive(pid))
-                return None if _alive(pid) else LOST
+                left = None if deadline is None else max(0.0, deadline - time.monotonic())
+                status = _orphan_status(pid, left)
+                if status is not None:
+                    self.orphaned.add(pid)
+                return status
             if deadline is not None and time.monotonic() >= deadline:
                 return None
 
@@ -198,14 +201,45 @@ class Warm:
         self.stderr.close()
 
 
-def _alive(pid: int) -> bool:
+def _orphan_status(pid: int, timeout: float | None) -> int | None:
+    """The status of B ``pid``, whose warm process has gone: None if it has not ended
+    within ``timeout`` s (None: however long it takes). The kernel gave it a new parent;
+    where that is this process (a subreaper, as some containers' first process is), it
+    is collected here, with its own status; elsewhere it is ``LOST``."""
     try:
-        os.kill(pid, 0)
+        fd = os.pidfd_open(pid)
     except ProcessLookupError:
+        return LOST  # ended, and collected by its new parent
+    except (OSError, AttributeError):  # no pidfds (old kernels): look every 10 ms
+        fd = None
+    deadline = None if timeout is None else time.monotonic() + timeout
+    try:
+        while True:
+            if fd is not None:
+                ended = bool(select.select([fd], [], [], timeout)[0])  # readable: it exited
+            else:
+                ended = not _running(pid)
+            if ended:
+                try:
+                    done, status = os.waitpid(pid, os.WNOHANG)
+                except ChildProcessError:  # not ours to collect
+                    return LOST
+                return os.waitstatus_to_exitcode(status) if done == pid else LOST
+            if fd is not None or (deadline is not None and time.monotonic() >= deadline):
+                return None
+            time.sleep(0.01)
+    finally:
+        if fd is not None:
+            os.close(fd)
+
+
+def _running(pid: int) -> bool:
+    """Whether ``pid`` is there and not a zombie (which has ended, collected or not)."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as stat:
+            return stat.read().rsplit(b")", 1)[1].split()[0] != b"Z"
+    except (OSError, IndexError):
         return False
-    except PermissionError:
-        return True
-    return True
 
 
 _warm: Warm | None = None

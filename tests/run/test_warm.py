@@ -186,3 +186,33 @@ def test_where_no_warm_process_can_start_runs_spawn_their_b(prefix, tmp_path, mo
         assert summary["ended"] == "duration"
         assert parents == [os.getpid()]  # spawned, as without a warm process
         assert warm._unavailable and warm._warm is None  # tried once, then not again
+
+
+def test_a_b_that_outlives_its_warm_process_under_a_subreaper_is_collected(tmp_path, prefix):
+    # (in a container whose first process is a subreaper, or here: the orphaned B becomes
+    # the caller's child, and must be collected rather than waited for forever)
+    script = textwrap.dedent(f"""
+        import ctypes, os, signal
+        ctypes.CDLL(None).prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+        from snarpy.errors import SnarpyError
+        from snarpy.launcher import run_agent, warm
+        out = {str(tmp_path)!r}
+        run_agent("avoid", duration=1, prefix={prefix!r}, out_dir=out + "/first")
+        victim, killed = warm._warm.proc.pid, []
+        def kill_it(*_):
+            if not killed:
+                killed.append(os.kill(victim, signal.SIGKILL))
+        try:
+            run_agent("avoid", duration=600, prefix={prefix!r}, out_dir=out + "/run",
+                      progress=kill_it)
+        except SnarpyError as error:
+            print(error)
+        print(run_agent("avoid", duration=1, prefix={prefix!r}, out_dir=out + "/next")["ended"])
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [
+        "the lower brain died: its warm process died first, and it was stopped with it",
+        "duration"]
+    assert (tmp_path / "run" / "trajectory.csv").is_file()
