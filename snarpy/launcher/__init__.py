@@ -97,13 +97,8 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
             gated = brain.lower_brain == "PMLc"
             if not gated:
                 brain.prepare(run)
-            if early is None and run.remote is None and watch.feed_fd is None and not run.gui:
-                early = warm.early_lower(run.label())  # None: B is spawned
             with held():  # a Ctrl-C while B forks comes once `lower` is known, to stop it
-                lower = (RemoteLower(run.remote.endpoint, run.remote.wait) if run.remote
-                         else LowerBrain(run.lower_args(brain.lower_duration(run)),
-                                         gated=gated, brain=brain.lower_brain,
-                                         feed_fd=watch.feed_fd, early=early))
+                lower = _lower_brain(brain, run, gated, watch.feed_fd, early)
             if run.remote is None:  # each side on CPUs of its own (snarpy.placement)
                 give_back = placement.place_sides(lower.proc.pid)
             if gated:
@@ -132,6 +127,25 @@ def launch(brain: HigherBrain, run: Run, progress: Progress | None = None,
     if outcome.error is not None:
         raise SnarpyError(outcome.error)
     return summary
+
+
+def _lower_brain(brain: HigherBrain, run: Run, gated: bool, feed_fd: int | None,
+                 early: EarlyLower | None) -> LowerBrain | RemoteLower:
+    """The run's lower brain: reached where it listens (``--connect``), or process B:
+    ``early`` if given (``snarpy run``'s), else one forked by this process's warm process
+    (``snarpy.launcher.warm``) where it can be, else spawned."""
+    if run.remote is not None:
+        return RemoteLower(run.remote.endpoint, run.remote.wait)
+    forked = None
+    if early is None and feed_fd is None and not run.gui:
+        early = forked = warm.early_lower(run.label())
+    try:
+        return LowerBrain(run.lower_args(brain.lower_duration(run)), gated=gated,
+                          brain=brain.lower_brain, feed_fd=feed_fd, early=early)
+    except BaseException:
+        if forked is not None:
+            forked.close()  # called off: it has opened and written nothing
+        raise
 
 
 def start(brain: HigherBrain, run: Run, signals: Signals,

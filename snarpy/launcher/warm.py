@@ -4,60 +4,81 @@
 (``snarpy.early``). A Python process that calls ``run_agent`` (or ``run_asking``) again
 and again would start each run's B afresh, Python, numpy and pybullet loading while the
 higher brain waits: 0.12-0.25 s of every run here, a quarter of a 300-robot-second one.
-So the first such run starts a warm process (``python -m snarpy.sim.warm``, which says
-how it works) and takes its B from it, and so does every later one: B is forked, loaded,
-with a physics client open, and the run's own work (the world, the robot) is all that is
-left before it meets its higher brain.
+So its first such run, which spawns its B as ever, also starts a warm process (``python
+-m snarpy.sim.warm``, which says how it works); every later run takes its B from it: B
+is forked, loaded, with a physics client open, and the run's own work (the world, the
+robot) is all that is left before it meets its higher brain. No run waits for the warm
+process to load: one that comes before it is ready spawns its B.
 
 The warm process is this process's child, idle between runs, and ends with it (when its
 socket's other end here closes: at exit, on ``close()``, or when this process dies,
 however). Each B it forks is a run's process B as any other (``LowerBrain`` over an
-``EarlyLower``): in this process's directory and environment as they are when the run
-starts, placed, stopped and waited for the same way, and gone when its run is; it ends
-cleanly (SIGTERM: its outputs are written) should the warm process go first.
+``EarlyLower``): in this process's directory, environment, umask, niceness and resource
+limits as they are when the run starts; placed, signalled (by a pidfd the warm process
+hands over), stopped and waited for the same way; gone when its run is. It ends cleanly
+(SIGTERM: its outputs are written) should the warm process go first. What a process
+takes in only as it starts cannot follow: the warm process is started anew when one of
+``FROZEN`` in the environment has changed since it was, and ``close()`` ends it (so
+that the next runs load snarpy's code afresh, after an edit in a notebook, say).
 ``SNARPY_WARM=0`` spawns each B afresh instead, as does a run whose B would need more
 than a forked one has (a window: ``--gui``; the live view's pipe: ``--view``). A warm
-process that has died is started anew for the next run; where one cannot start, every
-run spawns its B. A child forked from this process (``multiprocessing``) does not share
-it: its first run starts one of its own.
+process that has died is started anew; where one cannot start, every run spawns its B.
+A child forked from this process (``multiprocessing``) does not share it: it starts one
+of its own.
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
+import errno
 import json
 import os
 import select
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
 import threading
 import time
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 from snarpy.children import EarlyLower, Forked
+from snarpy.signals import held
 
 OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
 COMMAND = ["-m", "snarpy.sim.warm"]  # the warm process (its socket's number follows)
-START_TIMEOUT_S = 60.0  # the warm process loads in about 0.2 s here
+FORK_TIMEOUT_S = 10.0  # a ready warm process forks a B in a few ms; beyond this it is stuck
 LOST = 255  # the status of a B whose warm process died before it could say
+# What the interpreter and the libraries take in only as a process starts
+FROZEN = ("PYTHONPATH", "PYTHONHOME", "PYTHONHASHSEED", "PYTHONOPTIMIZE", "PYTHONWARNINGS",
+          "PYTHONSAFEPATH", "LD_PRELOAD", "LD_LIBRARY_PATH", "OPENBLAS_NUM_THREADS",
+          "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+RLIMITS = ("RLIMIT_NOFILE", "RLIMIT_CORE", "RLIMIT_FSIZE", "RLIMIT_CPU", "RLIMIT_AS",
+           "RLIMIT_DATA", "RLIMIT_STACK", "RLIMIT_NPROC")
 _SLICE_S = 0.05  # the longest a wait for a B's end holds the replies to itself
 
 
 class WarmGone(Exception):
-    """The warm process has ended (or never started): spawn B the ordinary way."""
+    """The warm process has ended, or is stuck: it is replaced, and this run spawns B."""
+
+
+class Declined(Exception):
+    """This run cannot have a B forked warm (its request is too large, the warm process
+    could not fork, the directory is gone): it spawns its B; the warm process stays."""
 
 
 class WarmB(Forked):
     """A process B forked by the warm process: what of ``subprocess.Popen`` the launcher
-    uses (signalled as ``Forked`` is). Its exit status comes from the warm process, its
-    parent."""
+    uses. Its exit status comes from the warm process, its parent; it is signalled by
+    the pidfd the warm process handed over (so never a process that came after it with
+    its pid), where there are pidfds."""
 
-    def __init__(self, warm: Warm, pid: int, stdin: BinaryIO, args: list[str]) -> None:
+    def __init__(self, warm: Warm, pid: int, pidfd: int | None, stdin: BinaryIO,
+                 args: list[str]) -> None:
         super().__init__(pid, stdin, args)
-        self.warm = warm
+        self.warm, self.pidfd = warm, pidfd
 
     @property
     def lost(self) -> str | None:
@@ -69,7 +90,7 @@ class WarmB(Forked):
 
     def poll(self) -> int | None:
         if self.returncode is None:
-            self.returncode = self.warm.status(self.pid, 0.0)
+            self._settle(self.warm.status(self, 0.0))
         return self.returncode
 
     def wait(self, timeout: float | None = None) -> int:
@@ -78,12 +99,27 @@ class WarmB(Forked):
             left = None if deadline is None else deadline - time.monotonic()
             if left is not None and left <= 0:
                 raise subprocess.TimeoutExpired(self.args, timeout)
-            self.returncode = self.warm.status(self.pid, left)
+            self._settle(self.warm.status(self, left))
         return self.returncode
+
+    def _settle(self, status: int | None) -> None:
+        if status is not None and self.returncode is None:
+            self.returncode = status
+            if self.pidfd is not None:
+                os.close(self.pidfd)
+                self.pidfd = None
+
+    def send_signal(self, sig: int) -> None:
+        if self.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                if self.pidfd is not None:
+                    signal.pidfd_send_signal(self.pidfd, sig)
+                else:
+                    os.kill(self.pid, sig)
 
 
 class Warm:
-    """This process's warm process: ``fork`` gives a B from it."""
+    """This process's warm process: ``fork`` gives a B from it, once it is ``ready``."""
 
     def __init__(self) -> None:
         here, there = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
@@ -102,91 +138,118 @@ class Warm:
             raise WarmGone(str(error)) from error
         finally:
             there.close()
-        self.link = here
-        self.gone = False
+        self.link, self.frozen = here, frozen()
+        self.ready = self.gone = False
         self._lock = threading.Lock()  # one request at a time; one reader of the replies
         self._ended: dict[int, int] = {}  # pid -> status, for Bs not yet asked about
         self.orphaned: set[int] = set()  # Bs that ended after the warm process had
 
+    def is_ready(self, timeout: float = 0.0) -> bool:
+        """Whether it has loaded (and is still there), waiting up to ``timeout`` s."""
+        deadline = time.monotonic() + timeout
+        with self._lock:
+            while not self.ready and not self.gone:
+                left = deadline - time.monotonic()
+                if self._next(max(0.0, left)) is None and left <= 0:
+                    break
+        return self.ready and not self.gone
+
     def fork(self, label: list[str]) -> EarlyLower:
         """A B, waiting for its command line (``EarlyLower``'s ``send``); ``label``: the
-        command line it shows in ps. ``WarmGone`` if the warm process has ended."""
+        command line it shows in ps. ``WarmGone`` if the warm process has ended or is
+        stuck, ``Declined`` if this run's B cannot come from it."""
+        try:
+            request = _request(label)
+        except OSError as error:  # no current directory: B is spawned, and says so
+            raise Declined(str(error)) from error
         stderr = tempfile.TemporaryFile()
         read, write = os.pipe()
-        request = {"cwd": os.getcwd(), "env": dict(os.environ), "label": label}
+        sent = False
         try:
             with self._lock:
                 if self.gone:
                     raise WarmGone("ended")
                 try:
                     socket.send_fds(self.link, [json.dumps(request).encode()],
-                                    [read, stderr.fileno()])
+                                    [read, stderr.fileno()], socket.MSG_NOSIGNAL)
                 except OSError as error:
+                    if error.errno == errno.EMSGSIZE:  # a huge environment: this run only
+                        raise Declined(str(error)) from error
                     self.gone = True
                     raise WarmGone(str(error)) from error
-                pid = self._started(time.monotonic() + START_TIMEOUT_S)
-        except BaseException:
+                sent = True
+                pid, pidfd = self._started(time.monotonic() + FORK_TIMEOUT_S)
+        except BaseException as error:
+            if sent and not isinstance(error, Declined):  # its answer (a B, waiting on
+                self.gone = True  # the pipe closed now) would come to the next request
             os.close(write)
             stderr.close()
             raise
         finally:
             os.close(read)
-        return EarlyLower.taking(WarmB(self, pid, os.fdopen(write, "wb"), label), stderr)
+        return EarlyLower.taking(WarmB(self, pid, pidfd, os.fdopen(write, "wb"), label),
+                                 stderr)
 
-    def _started(self, deadline: float) -> int:
-        """The pid in the reply to the request just sent (exits said meanwhile are kept)."""
+    def _started(self, deadline: float) -> tuple[int, int | None]:
+        """The pid (and pidfd) in the reply to the request just sent."""
         while True:
-            line = self._next(deadline - time.monotonic())
-            if line is None:
+            reply = self._next(deadline - time.monotonic())
+            if reply is None:
                 self.gone = True
                 raise WarmGone("it did not answer")
-            word, _, rest = line.partition(" ")
+            word, rest, fds = reply
             if word == "started":
-                return int(rest)
+                pid = int(rest)
+                self._ended.pop(pid, None)  # an earlier B's with this pid, never asked for
+                return pid, (fds[0] if fds else None)
             if word == "failed":
-                raise WarmGone(rest)
+                raise Declined(rest)
 
-    def status(self, pid: int, timeout: float | None) -> int | None:
-        """B ``pid``'s exit status, waiting up to ``timeout`` s for it (None: for as long
+    def status(self, b: WarmB, timeout: float | None) -> int | None:
+        """B ``b``'s exit status, waiting up to ``timeout`` s for it (None: for as long
         as it takes); None if it has not ended. A B whose warm process is gone is waited
-        for by its pid; its status is then ``LOST``. (The replies are read in slices, so
-        that another run's request is not held up meanwhile.)"""
+        for by its pidfd (``_orphan_status``). (The replies are read in slices, so that
+        nothing else waits on this wait.)"""
         deadline = None if timeout is None else time.monotonic() + timeout
         while True:
             with self._lock:
-                if pid not in self._ended and not self.gone:
+                if b.pid not in self._ended and not self.gone:
                     self._next(_SLICE_S if deadline is None
                                else max(0.0, min(_SLICE_S, deadline - time.monotonic())))
-                if pid in self._ended:
-                    return self._ended.pop(pid)
+                if b.pid in self._ended:
+                    return self._ended.pop(b.pid)
             if self.gone:
                 left = None if deadline is None else max(0.0, deadline - time.monotonic())
-                status = _orphan_status(pid, left)
+                status = _orphan_status(b, left)
                 if status is not None:
-                    self.orphaned.add(pid)
+                    self.orphaned.add(b.pid)
                 return status
             if deadline is not None and time.monotonic() >= deadline:
                 return None
 
-    def _next(self, timeout: float | None) -> str | None:
-        """The next reply, as a line; an exit is kept for ``status``. None on timeout,
-        or (with ``gone`` set) at the socket's end."""
+    def _next(self, timeout: float | None) -> tuple[str, str, list[int]] | None:
+        """The next reply (its word, the rest, its descriptors); an exit is kept for
+        ``status``, ``ready`` noted. None on timeout, or (``gone`` set) at the end."""
         ready, _, _ = select.select([self.link], [], [], timeout)
         if not ready:
             return None
-        try:
-            packet = self.link.recv(4096)
-        except OSError:
-            packet = b""
-        if not packet:
-            self.gone = True
-            return None
-        line = packet.decode()
-        word, _, rest = line.partition(" ")
-        if word == "exit":
-            pid, status = rest.split()
-            self._ended[int(pid)] = int(status)
-        return line
+        with held():  # a reply read is a reply kept: a stop comes after
+            try:
+                packet, fds, _, _ = socket.recv_fds(self.link, 4096, 1)
+            except OSError:
+                packet, fds = b"", []
+            if not packet:
+                self.gone = True
+                return None
+            for fd in fds:
+                os.set_inheritable(fd, False)
+            word, _, rest = packet.decode().partition(" ")
+            if word == "exit":
+                pid, status = rest.split()
+                self._ended[int(pid)] = int(status)
+            elif word == "ready":
+                self.ready = True
+        return word, rest, fds
 
     def close(self) -> None:
         """End the warm process (its Bs, should any still run, are sent SIGTERM)."""
@@ -201,36 +264,44 @@ class Warm:
         self.stderr.close()
 
 
-def _orphan_status(pid: int, timeout: float | None) -> int | None:
-    """The status of B ``pid``, whose warm process has gone: None if it has not ended
+def frozen() -> dict[str, str | None]:
+    """What of the environment a warm process took in as it started (``FROZEN``)."""
+    return {name: os.environ.get(name) for name in FROZEN}
+
+
+def _request(label: list[str]) -> dict[str, Any]:
+    """What a B needs of this process as it is now (``snarpy.sim.warm``'s request)."""
+    import resource
+
+    cwd = os.getcwd()
+    mask = os.umask(0o022)
+    os.umask(mask)
+    limits = {name: resource.getrlimit(getattr(resource, name))
+              for name in RLIMITS if hasattr(resource, name)}
+    return {"cwd": cwd, "env": dict(os.environ), "label": label, "umask": mask,
+            "nice": os.nice(0), "rlimits": limits}
+
+
+def _orphan_status(b: WarmB, timeout: float | None) -> int | None:
+    """The status of B ``b``, whose warm process has gone: None if it has not ended
     within ``timeout`` s (None: however long it takes). The kernel gave it a new parent;
     where that is this process (a subreaper, as some containers' first process is), it
     is collected here, with its own status; elsewhere it is ``LOST``."""
-    try:
-        fd = os.pidfd_open(pid)
-    except ProcessLookupError:
-        return LOST  # ended, and collected by its new parent
-    except (OSError, AttributeError):  # no pidfds (old kernels): look every 10 ms
-        fd = None
     deadline = None if timeout is None else time.monotonic() + timeout
-    try:
-        while True:
-            if fd is not None:
-                ended = bool(select.select([fd], [], [], timeout)[0])  # readable: it exited
-            else:
-                ended = not _running(pid)
-            if ended:
-                try:
-                    done, status = os.waitpid(pid, os.WNOHANG)
-                except ChildProcessError:  # not ours to collect
-                    return LOST
-                return os.waitstatus_to_exitcode(status) if done == pid else LOST
-            if fd is not None or (deadline is not None and time.monotonic() >= deadline):
-                return None
-            time.sleep(0.01)
-    finally:
-        if fd is not None:
-            os.close(fd)
+    while True:
+        if b.pidfd is not None:  # readable once it has exited
+            ended = bool(select.select([b.pidfd], [], [], timeout)[0])
+        else:  # an old kernel: look every 10 ms
+            ended = not _running(b.pid)
+        if ended:
+            try:
+                done, status = os.waitpid(b.pid, os.WNOHANG)
+            except ChildProcessError:  # not ours to collect
+                return LOST
+            return os.waitstatus_to_exitcode(status) if done == b.pid else LOST
+        if b.pidfd is not None or (deadline is not None and time.monotonic() >= deadline):
+            return None
+        time.sleep(0.01)
 
 
 def _running(pid: int) -> bool:
@@ -244,33 +315,39 @@ def _running(pid: int) -> bool:
 
 _warm: Warm | None = None
 _warm_lock = threading.Lock()
-_unavailable = False  # a warm process failed before it forked anything: none is tried again
+_unavailable = False  # a warm process died before it was ready: none is tried again
 
 
 def early_lower(label: list[str]) -> EarlyLower | None:
-    """Process B for a run, forked from this process's warm process (started now if it
-    is not running); None where it cannot be (``SNARPY_WARM=0``, no warm process to be
-    had): the run then spawns its B."""
+    """Process B for a run, forked from this process's warm process; None (the run then
+    spawns its B) where there is none yet (it is started now), it is still loading, or
+    it cannot be had (``SNARPY_WARM=0``, an install where it cannot start)."""
     global _warm, _unavailable
     if os.environ.get(OFF) == "0" or _unavailable:
         return None
     with _warm_lock:
-        for _ in range(2):  # one that died since the last run is started anew, once
-            fresh = _warm is None or _warm.gone
+        if _warm is not None and (not _warm.is_ready() or _warm.frozen != frozen()):
+            if _warm.gone and not _warm.ready:  # it died as it loaded: this install
+                _unavailable = True  # cannot have one (each B spawned says what fails)
+            if _warm.gone or _warm.ready:  # died, or it took in another environment
+                _warm.close()
+                _warm = None
+            if _unavailable or _warm is not None:  # (still loading: not waited for)
+                return None
+        if _warm is None:
             try:
-                if fresh:
-                    if _warm is not None:
-                        _warm.close()
-                    _warm = Warm()
-                return _warm.fork(label)
+                _warm = Warm()
             except WarmGone:
-                if _warm is not None:
-                    _warm.close()
-                    _warm = None
-                if fresh:  # it never started: this install cannot have one (B says why)
-                    _unavailable = True
-                    return None
-    return None
+                _unavailable = True
+            return None  # this run spawns its B; the next takes one from it
+        try:
+            return _warm.fork(label)
+        except Declined:
+            return None
+        except WarmGone:
+            _warm.close()
+            _warm = None
+            return None
 
 
 @atexit.register
@@ -285,8 +362,7 @@ def close() -> None:
 
 def _forget_in_child() -> None:
     """In a child forked from this process (multiprocessing, say): the warm process is
-    the parent's, and its replies the parent's to read; the child's first run starts one
-    of its own."""
+    the parent's, and its replies the parent's to read; the child starts its own."""
     global _warm, _warm_lock
     if _warm is not None:
         with contextlib.suppress(OSError):

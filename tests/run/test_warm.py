@@ -1,10 +1,14 @@
 """Process B forked warm (``snarpy.launcher.warm``): a process that calls ``run_agent``
-again and again takes each run's B from its warm process, which repeats what a B spawned
-afresh does, in the caller's directory and environment of the moment, and ends with the
-caller; a warm process that dies is replaced, and a run it takes down with it says so."""
+again and again takes each run's B from its warm process (started by its first run,
+which spawns its own B), and that B repeats what a B spawned afresh does, in the
+caller's directory, environment, umask and limits of the moment; the warm process ends
+with the caller; one that dies is replaced, and a run it takes down with it says so; a
+run that cannot have a warm B (a huge environment, no current directory, a stop in the
+middle of the request) spawns one and leaves the warm process as good as it was."""
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import stat
@@ -17,13 +21,14 @@ from support import processes, wait_until
 
 from snarpy.errors import SnarpyError
 from snarpy.launcher import run_agent, warm
-from snarpy.resources import data_dir, mqi_path
-
-AVOID = data_dir("examples") / "avoid" / "avoid.snepslog"
+from snarpy.resources import mqi_path
 
 
-def _warm_pid() -> int:
-    assert warm._warm is not None, "no warm process: the run spawned its B"
+def _ready(prefix: str, out) -> int:
+    """Make sure this process has a warm process, loaded; its pid."""
+    if warm._warm is None or not warm._warm.is_ready():
+        run_agent("avoid", duration=1, prefix=prefix, out_dir=out)  # starts one if need be
+    assert warm._warm is not None and warm._warm.is_ready(timeout=60), "no warm process"
     return warm._warm.proc.pid
 
 
@@ -34,74 +39,120 @@ def _parent_of_b(seen: list[int]):
         if seen:
             return
         table = processes()
+        warm_ones = [pid for pid, (parent, cmd) in table.items()
+                     if parent == os.getpid() and "snarpy.sim.warm" in cmd]
         for parent, cmd in table.values():
             if "/bin/mqi " in cmd and parent != os.getpid() and parent in table \
-                    and table[parent][0] in (os.getpid(), *_warm_children(table)):
+                    and table[parent][0] in (os.getpid(), *warm_ones):
                 seen.append(table[parent][0])
     return look
 
 
-def _warm_children(table) -> list[int]:
-    return [pid for pid, (parent, cmd) in table.items()
-            if parent == os.getpid() and "snarpy.sim.warm" in cmd]
+def _run(prefix, out, **options) -> tuple[dict, int]:
+    """A run; its summary and the parent of its process B."""
+    parents: list[int] = []
+    summary = run_agent("avoid", prefix=prefix, out_dir=out, progress=_parent_of_b(parents),
+                        **{"duration": 1, **options})
+    assert len(parents) == 1, parents
+    return summary, parents[0]
 
 
 def test_later_runs_fork_b_warm_and_repeat_a_spawned_bs_run_exactly(prefix, clean_after,
                                                                     monkeypatch):
     out = clean_after
     monkeypatch.setenv(warm.OFF, "0")
-    parents: list[int] = []
-    run_agent("avoid", duration=20, seed=3, prefix=prefix, out_dir=out / "spawned",
-              progress=_parent_of_b(parents))
-    assert parents == [os.getpid()]  # SNARPY_WARM=0: spawned, this process's child
+    _, parent = _run(prefix, out / "spawned", duration=20, seed=3)
+    assert parent == os.getpid()  # SNARPY_WARM=0: spawned, this process's child
     monkeypatch.delenv(warm.OFF)
+    zygote = _ready(prefix, out / "first")
     for name in ("warm1", "warm2"):
-        parents.clear()
-        summary = run_agent("avoid", duration=20, seed=3, prefix=prefix, out_dir=out / name,
-                            progress=_parent_of_b(parents))
-        assert parents == [_warm_pid()], name  # forked by the warm process
+        summary, parent = _run(prefix, out / name, duration=20, seed=3)
+        assert parent == zygote, name  # forked by the warm process
         assert summary["ended"] == "duration"
         for output in ("trajectory.csv", "trajectory.png"):
             assert (out / name / output).read_bytes() == (out / "spawned" / output).read_bytes()
 
 
-def test_each_b_has_the_directory_and_environment_of_its_run(prefix, tmp_path, monkeypatch):
-    run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "first")
-    started = _warm_pid()
-    # after the warm process started: a new directory and a helper of the environment's
+def test_the_first_run_spawns_its_b_and_starts_the_warm_process(prefix, tmp_path):
+    warm.close()
+    summary, parent = _run(prefix, tmp_path / "a")
+    assert summary["ended"] == "duration" and parent == os.getpid()
+    assert warm._warm is not None and warm._warm.is_ready(timeout=60)
+    _, parent = _run(prefix, tmp_path / "b")
+    assert parent == warm._warm.proc.pid
+
+
+def test_a_warm_b_is_named_for_its_run_in_ps(prefix, tmp_path):
+    pytest.importorskip("setproctitle")
+    _ready(prefix, tmp_path / "first")
+    seen: list[str] = []
+
+    def look(*_):
+        seen.extend(cmd for pid, (parent, cmd) in processes().items()
+                    if parent == warm._warm.proc.pid)
+
+    run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "named", progress=look)
+    assert any(f"--out {tmp_path / 'named'}" in cmd for cmd in seen), seen
+
+
+def test_each_b_has_the_directory_environment_umask_and_limits_of_its_run(
+        prefix, tmp_path, monkeypatch):
+    import resource
+
+    zygote = _ready(prefix, tmp_path / "first")
+    # after the warm process started: a new directory, umask, file limit, and a helper
+    # of the environment's that says where it was started and with what limit
     here = tmp_path / "here"
     here.mkdir()
     monkeypatch.chdir(here)
     log = tmp_path / "helpers.log"
     wrapper = tmp_path / "mqi"
-    wrapper.write_text(f"#!/bin/sh\necho \"$PPID $(pwd)\" >> {log}\nexec {mqi_path()} \"$@\"\n")
+    wrapper.write_text(f"#!/bin/sh\necho \"$PPID $(pwd) $(ulimit -n)\" >> {log}\n"
+                       f"exec {mqi_path()} \"$@\"\n")
     wrapper.chmod(wrapper.stat().st_mode | stat.S_IXUSR)
     monkeypatch.setenv("SNARPY_MQI", str(wrapper))
-    summary = run_agent("avoid", duration=1, prefix=prefix, out_dir="relative")
-    assert _warm_pid() == started and summary["ended"] == "duration"
-    assert (here / "relative" / "trajectory.csv").is_file()  # B wrote where it was told
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    resource.setrlimit(resource.RLIMIT_NOFILE, (soft - 7, hard))
+    mask = os.umask(0o077)
+    try:
+        summary, parent = _run(prefix, "relative")
+    finally:
+        os.umask(mask)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+    assert parent == zygote and summary["ended"] == "duration"
+    for output in ("summary.json", "trajectory.csv", "trajectory.png", "replay.html"):
+        assert stat.S_IMODE((here / "relative" / output).stat().st_mode) == 0o600, output
     lines = sorted(log.read_text().split("\n")[:-1])
-    launcher = f"{os.getpid()} {here}"
+    launcher = f"{os.getpid()} {here} {soft - 7}"
     assert launcher in lines and len(lines) == 2, lines  # the launcher's helper, and B's
     [b_line] = [line for line in lines if line != launcher]
-    assert b_line.endswith(f" {here}")
+    assert b_line.endswith(f" {here} {soft - 7}")
+
+
+def test_a_change_to_what_a_process_takes_in_as_it_starts_starts_it_anew(prefix, tmp_path,
+                                                                        monkeypatch):
+    before = _ready(prefix, tmp_path / "first")
+    monkeypatch.setenv("PYTHONHASHSEED", "123")
+    summary, parent = _run(prefix, tmp_path / "changed")
+    assert summary["ended"] == "duration" and parent == os.getpid()  # spawned, meanwhile
+    assert before not in processes() or "snarpy.sim.warm" not in processes()[before][1]
+    assert _ready(prefix, tmp_path / "again") != before
 
 
 def test_a_warm_process_killed_between_runs_is_replaced(prefix, tmp_path):
-    run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "a")
-    dead = _warm_pid()
+    dead = _ready(prefix, tmp_path / "a")
     os.kill(dead, signal.SIGKILL)
-    assert wait_until(lambda: dead not in processes() or "snarpy.sim.warm" not in
-                      processes().get(dead, (0, ""))[1], timeout=10)
-    summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "b")
-    assert summary["ended"] == "duration" and _warm_pid() != dead
+    assert wait_until(lambda: processes().get(dead, (0, ""))[0] != os.getpid()
+                      or "snarpy.sim.warm" not in processes()[dead][1], timeout=10)
+    summary, parent = _run(prefix, tmp_path / "b")
+    assert summary["ended"] == "duration" and parent == os.getpid()
+    assert not warm._unavailable and _ready(prefix, tmp_path / "c") != dead
 
 
 def test_a_run_whose_warm_process_is_killed_fails_clearly_with_its_outputs(prefix,
                                                                            clean_after):
     out = clean_after
-    run_agent("avoid", duration=1, prefix=prefix, out_dir=out / "first")
-    victim = _warm_pid()
+    victim = _ready(prefix, out / "first")
     killed = []
 
     def kill_it(*_):
@@ -116,15 +167,59 @@ def test_a_run_whose_warm_process_is_killed_fails_clearly_with_its_outputs(prefi
     assert (out / "run" / "trajectory.csv").is_file()  # B stopped cleanly, and wrote it
 
 
+def test_a_stop_in_the_middle_of_a_fork_request_leaves_later_runs_right(
+        prefix, tmp_path, monkeypatch):
+    # (the reply to a request cut short must not be taken for the next request's)
+    _ready(prefix, tmp_path / "first")
+    real = warm.Warm._started
+
+    def interrupted(self, deadline):
+        monkeypatch.setattr(warm.Warm, "_started", real)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(warm.Warm, "_started", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "stopped")
+    for name in ("next", "after"):
+        summary, _ = _run(prefix, tmp_path / name, duration=5)
+        assert summary["ended"] == "duration" and summary["sim_seconds"] == 5.0
+    _, parent = _run(prefix, tmp_path / "warm again")
+    assert parent == warm._warm.proc.pid
+
+
+def test_runs_that_cannot_have_a_warm_b_spawn_one_and_leave_it_be(prefix, tmp_path,
+                                                                  monkeypatch):
+    zygote = _ready(prefix, tmp_path / "first")
+    gc.collect()  # (a run's pipes may wait for the collector, warm or not)
+    fds = len(os.listdir("/proc/self/fd"))
+    for i in range(3):  # more than a request can carry (each less than exec's limit)
+        monkeypatch.setenv(f"SNARPY_BIG{i}", "x" * 90_000)
+    summary, parent = _run(prefix, tmp_path / "big")
+    assert summary["ended"] == "duration" and parent == os.getpid()
+    for i in range(3):
+        monkeypatch.delenv(f"SNARPY_BIG{i}")
+    gone = tmp_path / "gone"
+    gone.mkdir()
+    monkeypatch.chdir(gone)
+    gone.rmdir()  # no current directory to give B
+    summary, parent = _run(prefix, tmp_path / "nowhere")
+    assert summary["ended"] == "duration" and parent == os.getpid()
+    monkeypatch.chdir(tmp_path)
+    gc.collect()
+    assert len(os.listdir("/proc/self/fd")) == fds  # nothing of the requests left open
+    _, parent = _run(prefix, tmp_path / "warm again")
+    assert parent == zygote and not warm._unavailable
+
+
 def test_a_bad_agent_calls_its_warm_b_off_and_leaves_nothing(prefix, clean_after):
     out = clean_after
-    run_agent("avoid", duration=1, prefix=prefix, out_dir=out / "first")
+    zygote = _ready(prefix, out / "first")
     bad = out / "bad.snepslog"
     bad.write_text("this is not ( snepslog\n")
     with pytest.raises(SnarpyError, match="bad.snepslog"):
         run_agent(bad, duration=5, prefix=prefix, out_dir=out / "bad")
-    table = processes()
-    assert [pid for pid, (parent, _) in table.items() if parent == _warm_pid()] == []
+    assert wait_until(lambda: not [pid for pid, (parent, _) in processes().items()
+                                   if parent == zygote], timeout=10)
     assert not (out / "bad" / "trajectory.csv").exists()
 
 
@@ -134,6 +229,7 @@ def test_the_warm_process_ends_with_its_caller(tmp_path, prefix, how):
         import sys
         from snarpy.launcher import run_agent, warm
         run_agent("avoid", duration=1, prefix={prefix!r}, out_dir={str(tmp_path / "o")!r})
+        assert warm._warm.is_ready(timeout=60)
         print(warm._warm.proc.pid, flush=True)
         if {how == "is killed"}:
             sys.stdin.read()
@@ -151,7 +247,7 @@ def test_the_warm_process_ends_with_its_caller(tmp_path, prefix, how):
 def _run_in_forked_child(out: str, prefix: str, answer) -> None:
     try:
         summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=out)
-        answer.send((summary["ended"], _warm_pid()))
+        answer.send((summary["ended"], warm._warm.proc.pid if warm._warm else 0))
     except BaseException as error:  # noqa: BLE001 - the parent is told what went wrong
         answer.send((repr(error), 0))
 
@@ -159,8 +255,7 @@ def _run_in_forked_child(out: str, prefix: str, answer) -> None:
 def test_a_child_forked_after_a_run_has_a_warm_process_of_its_own(prefix, tmp_path):
     import multiprocessing
 
-    run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "parent")
-    ours = _warm_pid()
+    ours = _ready(prefix, tmp_path / "parent")
     fork = multiprocessing.get_context("fork")
     here, there = fork.Pipe()
     child = fork.Process(target=_run_in_forked_child,
@@ -171,21 +266,18 @@ def test_a_child_forked_after_a_run_has_a_warm_process_of_its_own(prefix, tmp_pa
     child.join(timeout=30)
     assert ended == "duration" and theirs not in (0, ours)
     assert wait_until(lambda: theirs not in processes(), timeout=10)  # gone with the child
-    summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "again")
-    assert summary["ended"] == "duration" and _warm_pid() == ours  # ours still serves us
+    _, parent = _run(prefix, tmp_path / "again")
+    assert parent == ours  # ours still serves us
 
 
 def test_where_no_warm_process_can_start_runs_spawn_their_b(prefix, tmp_path, monkeypatch):
     warm.close()
     monkeypatch.setattr(warm, "COMMAND", ["-c", "import sys; sys.exit(3)"])  # a broken one
     monkeypatch.setattr(warm, "_unavailable", False)
-    for name in ("a", "b"):
-        parents: list[int] = []
-        summary = run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / name,
-                            progress=_parent_of_b(parents))
-        assert summary["ended"] == "duration"
-        assert parents == [os.getpid()]  # spawned, as without a warm process
-        assert warm._unavailable and warm._warm is None  # tried once, then not again
+    for name in ("a", "b", "c"):
+        summary, parent = _run(prefix, tmp_path / name)
+        assert summary["ended"] == "duration" and parent == os.getpid()
+    assert warm._unavailable and warm._warm is None  # tried once, then not again
 
 
 def test_a_b_that_outlives_its_warm_process_under_a_subreaper_is_collected(tmp_path, prefix):
@@ -198,6 +290,7 @@ def test_a_b_that_outlives_its_warm_process_under_a_subreaper_is_collected(tmp_p
         from snarpy.launcher import run_agent, warm
         out = {str(tmp_path)!r}
         run_agent("avoid", duration=1, prefix={prefix!r}, out_dir=out + "/first")
+        assert warm._warm.is_ready(timeout=60)
         victim, killed = warm._warm.proc.pid, []
         def kill_it(*_):
             if not killed:
