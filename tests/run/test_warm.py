@@ -15,6 +15,7 @@ import stat
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 from support import processes, wait_until
@@ -309,3 +310,12 @@ def test_a_b_that_outlives_its_warm_process_under_a_subreaper_is_collected(tmp_p
         "the lower brain died: its warm process died first, and it was stopped with it",
         "duration"]
     assert (tmp_path / "run" / "trajectory.csv").is_file()
+
+
+def test_a_warm_b_repeats_the_reference_trajectory(prefix, tmp_path):
+    # the seeded run tests/run/test_reference.py makes with `snarpy run`, made warm
+    reference = Path(__file__).resolve().parent.parent / "reference" / "avoid-s3.csv"
+    zygote = _ready(prefix, tmp_path / "first")
+    _, parent = _run(prefix, tmp_path / "s3", world="walls", seed=3, duration=60)
+    assert parent == zygote
+    assert (tmp_path / "s3" / "trajectory.csv").read_bytes() == reference.read_bytes()
