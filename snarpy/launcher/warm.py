@@ -193,7 +193,7 @@ class Warm:
     def _started(self, deadline: float) -> tuple[int, int | None]:
         """The pid (and pidfd) in the reply to the request just sent."""
         while True:
-            reply = self._next(deadline - time.monotonic())
+            reply = self._next(max(0.0, deadline - time.monotonic()))
             if reply is None:
                 self.gone = True
                 raise WarmGone("it did not answer")
