@@ -13,18 +13,18 @@ process to load: one that comes before it is ready spawns its B.
 The warm process is this process's child, idle between runs, and ends with it (when its
 socket's other end here closes: at exit, on ``close()``, or when this process dies,
 however). Each B it forks is a run's process B as any other (``LowerBrain`` over an
-``EarlyLower``): in this process's directory, environment, umask, niceness and resource
-limits as they are when the run starts; placed, signalled (by a pidfd the warm process
-hands over), stopped and waited for the same way; gone when its run is. It ends cleanly
+``EarlyLower``): in this process's directory, environment, umask, CPUs, niceness and
+resource limits as they are when the run starts; placed, signalled (by a pidfd the warm
+process hands over), stopped and waited for the same way; gone when its run is. It ends cleanly
 (SIGTERM: its outputs are written) should the warm process go first. What a process
 takes in only as it starts cannot follow: the warm process is started anew when one of
 ``FROZEN`` in the environment has changed since it was, and ``close()`` ends it (so
 that the next runs load snarpy's code afresh, after an edit in a notebook, say).
 ``SNARPY_WARM=0`` spawns each B afresh instead, as does a run whose B would need more
 than a forked one has (a window: ``--gui``; the live view's pipe: ``--view``). A warm
-process that has died is started anew; where one cannot start, every run spawns its B.
-A child forked from this process (``multiprocessing``) does not share it: it starts one
-of its own.
+process that has died is started anew; where two died as they loaded, or one cannot
+be started at all, every run spawns its B. A child forked from this process
+(``multiprocessing``) does not share it: it starts one of its own.
 """
 
 from __future__ import annotations
@@ -53,8 +53,9 @@ FORK_TIMEOUT_S = 10.0  # a ready warm process forks a B in a few ms; beyond this
 LOST = 255  # the status of a B whose warm process died before it could say
 # What the interpreter and the libraries take in only as a process starts
 FROZEN = ("PYTHONPATH", "PYTHONHOME", "PYTHONHASHSEED", "PYTHONOPTIMIZE", "PYTHONWARNINGS",
-          "PYTHONSAFEPATH", "LD_PRELOAD", "LD_LIBRARY_PATH", "OPENBLAS_NUM_THREADS",
-          "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+          "PYTHONSAFEPATH", "PYTHONUTF8", "PYTHONIOENCODING", "PYTHONFAULTHANDLER",
+          "PYTHONDEVMODE", "LANG", "LC_ALL", "LC_CTYPE", "LD_PRELOAD", "LD_LIBRARY_PATH",
+          "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 RLIMITS = ("RLIMIT_NOFILE", "RLIMIT_CORE", "RLIMIT_FSIZE", "RLIMIT_CPU", "RLIMIT_AS",
            "RLIMIT_DATA", "RLIMIT_STACK", "RLIMIT_NPROC")
 _SLICE_S = 0.05  # the longest a wait for a B's end holds the replies to itself
@@ -252,10 +253,13 @@ class Warm:
         return word, rest, fds
 
     def close(self) -> None:
-        """End the warm process (its Bs, should any still run, are sent SIGTERM)."""
+        """End the warm process (its Bs, should any still run, are sent SIGTERM); one
+        still loading, which would see its socket's end only once loaded, is killed."""
         self.gone = True
         with contextlib.suppress(OSError):
             self.link.close()
+        if not self.ready and self.proc.poll() is None:
+            self.proc.kill()  # it has forked nothing: nothing of it is lost
         with contextlib.suppress(subprocess.TimeoutExpired):
             self.proc.wait(timeout=5)
         if self.proc.poll() is None:
@@ -278,8 +282,9 @@ def _request(label: list[str]) -> dict[str, Any]:
     os.umask(mask)
     limits = {name: resource.getrlimit(getattr(resource, name))
               for name in RLIMITS if hasattr(resource, name)}
+    cpus = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
     return {"cwd": cwd, "env": dict(os.environ), "label": label, "umask": mask,
-            "nice": os.nice(0), "rlimits": limits}
+            "cpus": cpus, "nice": os.nice(0), "rlimits": limits}
 
 
 def _orphan_status(b: WarmB, timeout: float | None) -> int | None:
@@ -315,20 +320,23 @@ def _running(pid: int) -> bool:
 
 _warm: Warm | None = None
 _warm_lock = threading.Lock()
-_unavailable = False  # a warm process died before it was ready: none is tried again
+_unavailable = False  # warm processes died before they were ready: none is tried again
+_failed_starts = 0  # how many did (one killed as it loaded is not yet the install's fault)
+MOST_FAILED_STARTS = 2
 
 
 def early_lower(label: list[str]) -> EarlyLower | None:
     """Process B for a run, forked from this process's warm process; None (the run then
     spawns its B) where there is none yet (it is started now), it is still loading, or
     it cannot be had (``SNARPY_WARM=0``, an install where it cannot start)."""
-    global _warm, _unavailable
+    global _warm, _unavailable, _failed_starts
     if os.environ.get(OFF) == "0" or _unavailable:
         return None
     with _warm_lock:
         if _warm is not None and (not _warm.is_ready() or _warm.frozen != frozen()):
-            if _warm.gone and not _warm.ready:  # it died as it loaded: this install
-                _unavailable = True  # cannot have one (each B spawned says what fails)
+            if _warm.gone and not _warm.ready:  # it died as it loaded: twice, and this
+                _failed_starts += 1  # install cannot have one (each B spawned says why)
+                _unavailable = _failed_starts >= MOST_FAILED_STARTS
             if _warm.gone or _warm.ready:  # died, or it took in another environment
                 _warm.close()
                 _warm = None

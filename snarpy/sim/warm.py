@@ -14,13 +14,14 @@ with an empty world as a fresh one would.
 
 The launcher and this process talk over a Unix seqpacket socket (``FD``), a packet a
 message. This process says ``ready`` once it has loaded. A request is ``{"cwd": DIR,
-"env": {...}, "label": [...], "umask": N, "nice": N, "rlimits": {NAME: [SOFT, HARD]}}``
+"env": {...}, "label": [...], "umask": N, "cpus": [...], "nice": N, "rlimits": {NAME:
+[SOFT, HARD]}}``
 (JSON; ``label``: the command line B shows in ps, where setproctitle is installed) with
 two descriptors attached, B's stdin (a pipe's read end) and its stderr; the reply is
 ``started PID`` with a pidfd for B attached (none on kernels without pidfds), or
 ``failed WHY``; ``exit PID STATUS`` follows when that B ends (STATUS as ``Popen``'s
 ``returncode``: negative for a signal). Each B runs with the directory, environment,
-umask, niceness and resource limits of its request, in a process group of its own,
+umask, CPUs, niceness and resource limits of its request, in a process group of its own,
 with nothing else of this process's open, and is sent SIGTERM by the kernel should this
 process end first (it then ends its run cleanly, with its outputs). This process ends
 when the socket does: its launcher closed it, or died.
@@ -50,6 +51,8 @@ def serve(fd: int) -> None:
     # inherits the hold and unblocks it once settled, so one sent to it early comes then.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    # SIGTERM ends it, at once (the launcher may have started it with stops held)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
     from snarpy.sim.bullet import open_ahead
     from snarpy.sim.command import preload
     from snarpy.sim.picture import font
@@ -62,6 +65,7 @@ def serve(fd: int) -> None:
         import setproctitle
 
         setproctitle.getproctitle()  # it must see the environment as it was at the start
+    os.chdir("/")  # (each B goes where its run is: this one holds no directory busy)
     link = socket.socket(fileno=fd)
     selector = selectors.DefaultSelector()
     selector.register(link, selectors.EVENT_READ)
@@ -151,11 +155,13 @@ def _become_b(request: dict[str, Any], stdin: int, stderr: int, zygote: int) -> 
 
 
 def _limits(request: dict[str, Any]) -> None:
-    """The launcher's umask, niceness and resource limits, where they can be had (one
-    raised above this process's hard limit cannot: it stays as it is)."""
+    """The launcher's umask, CPUs, niceness and resource limits, where they can be had
+    (a limit raised above this process's hard limit cannot: it stays as it is)."""
     import resource
 
     os.umask(request["umask"])
+    with contextlib.suppress(OSError, AttributeError):
+        os.sched_setaffinity(0, request["cpus"])
     with contextlib.suppress(OSError):
         os.nice(request["nice"] - os.nice(0))
     for name, (soft, hard) in request["rlimits"].items():
@@ -170,3 +176,4 @@ def _say(link: socket.socket, line: str, fd: int | None = None) -> None:
 
 if __name__ == "__main__":
     serve(int(sys.argv[1]))
+    os._exit(0)  # its work is done: no teardown to wait for

@@ -275,10 +275,53 @@ def test_where_no_warm_process_can_start_runs_spawn_their_b(prefix, tmp_path, mo
     warm.close()
     monkeypatch.setattr(warm, "COMMAND", ["-c", "import sys; sys.exit(3)"])  # a broken one
     monkeypatch.setattr(warm, "_unavailable", False)
-    for name in ("a", "b", "c"):
+    monkeypatch.setattr(warm, "_failed_starts", 0)
+    for name in ("a", "b", "c", "d"):
         summary, parent = _run(prefix, tmp_path / name)
         assert summary["ended"] == "duration" and parent == os.getpid()
-    assert warm._unavailable and warm._warm is None  # tried once, then not again
+    assert warm._unavailable and warm._warm is None  # tried twice, then not again
+
+
+def test_one_warm_process_killed_as_it_loads_does_not_turn_them_off(prefix, tmp_path,
+                                                                   monkeypatch):
+    warm.close()
+    monkeypatch.setattr(warm, "_failed_starts", 0)
+    assert warm.early_lower(["test"]) is None  # none yet: it starts one
+    warm._warm.proc.kill()  # (the OOM killer, say)
+    warm._warm.proc.wait()
+    _run(prefix, tmp_path / "a")  # sees it gone, starts another
+    zygote = _ready(prefix, tmp_path / "b")
+    _, parent = _run(prefix, tmp_path / "c")
+    assert parent == zygote and not warm._unavailable
+
+
+def test_sigterm_ends_the_warm_process_and_the_next_run_replaces_it(prefix, tmp_path):
+    zygote = _ready(prefix, tmp_path / "a")
+    old = warm._warm.proc
+    old.send_signal(signal.SIGTERM)  # (held back in the launcher as it started it)
+    assert old.wait(timeout=10) == -signal.SIGTERM
+    _run(prefix, tmp_path / "b")
+    assert _ready(prefix, tmp_path / "c") != zygote
+
+
+@pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2, reason="needs two CPUs or more")
+def test_an_unplaced_warm_b_has_the_cpus_of_its_run(prefix, tmp_path, monkeypatch):
+    zygote = _ready(prefix, tmp_path / "first")
+    cpus = os.sched_getaffinity(0)
+    monkeypatch.setenv("SNARPY_PIN", "0")  # not placed: B keeps the CPUs it starts with
+    seen: list[set[int]] = []
+
+    def look(*_):
+        for pid, (parent, _) in processes().items():
+            if parent == zygote and not seen:
+                seen.append(os.sched_getaffinity(pid))
+
+    os.sched_setaffinity(0, {min(cpus)})
+    try:
+        run_agent("avoid", duration=1, prefix=prefix, out_dir=tmp_path / "one", progress=look)
+    finally:
+        os.sched_setaffinity(0, cpus)
+    assert seen == [{min(cpus)}]
 
 
 def test_a_b_that_outlives_its_warm_process_under_a_subreaper_is_collected(tmp_path, prefix):
