@@ -121,6 +121,9 @@ def _answer(link: socket.socket, selector: selectors.BaseSelector,
     finally:
         for fd in fds:
             os.close(fd)
+    # its caller's CPUs, set here before the launcher hears of it (and may place it)
+    with contextlib.suppress(OSError, AttributeError, KeyError):
+        os.sched_setaffinity(pid, request["cpus"])
     try:
         pidfd = os.pidfd_open(pid)
     except (OSError, AttributeError):  # an old kernel: looked for (``serve``)
@@ -155,13 +158,12 @@ def _become_b(request: dict[str, Any], stdin: int, stderr: int, zygote: int) -> 
 
 
 def _limits(request: dict[str, Any]) -> None:
-    """The launcher's umask, CPUs, niceness and resource limits, where they can be had
-    (a limit raised above this process's hard limit cannot: it stays as it is)."""
+    """The launcher's umask, niceness and resource limits, where they can be had (a
+    limit raised above this process's hard limit cannot: it stays as it is; its CPUs
+    are set by ``_answer``)."""
     import resource
 
     os.umask(request["umask"])
-    with contextlib.suppress(OSError, AttributeError):
-        os.sched_setaffinity(0, request["cpus"])
     with contextlib.suppress(OSError):
         os.nice(request["nice"] - os.nice(0))
     for name, (soft, hard) in request["rlimits"].items():
