@@ -53,7 +53,8 @@ def test_a_garbled_command_line_is_one_clear_line(tmp_path):
 
 def test_called_off_it_is_gone_at_once(tmp_path):
     early = EarlyLower(["test-early", str(tmp_path)])
-    assert any(str(tmp_path) in cmd for cmd in processes().values())  # labelled for ps
+    # labelled for ps (once its exec has set its arguments: Popen returns a moment before)
+    assert wait_until(lambda: any(str(tmp_path) in cmd for cmd in processes().values()))
     early.close()
     assert early.proc.returncode is not None
     assert not any(str(tmp_path) in cmd for cmd in processes().values())
