@@ -44,7 +44,7 @@ import threading
 import time
 from typing import Any, BinaryIO
 
-from snarpy.children import EarlyLower, Forked
+from snarpy.children import EarlyLower, Forked, until_gone
 from snarpy.signals import held
 
 OFF = "SNARPY_WARM"  # "0": every run spawns its B afresh
@@ -95,12 +95,10 @@ class WarmB(Forked):
         return self.returncode
 
     def wait(self, timeout: float | None = None) -> int:
-        deadline = None if timeout is None else time.monotonic() + timeout
-        while self.poll() is None:
-            left = None if deadline is None else deadline - time.monotonic()
-            if left is not None and left <= 0:
+        if self.poll() is None:
+            self._settle(self.warm.status(self, timeout))  # None: not within timeout
+            if self.returncode is None:
                 raise subprocess.TimeoutExpired(self.args, timeout)
-            self._settle(self.warm.status(self, left))
         return self.returncode
 
     def _settle(self, status: int | None) -> None:
@@ -292,21 +290,18 @@ def _orphan_status(b: WarmB, timeout: float | None) -> int | None:
     within ``timeout`` s (None: however long it takes). The kernel gave it a new parent;
     where that is this process (a subreaper, as some containers' first process is), it
     is collected here, with its own status; elsewhere it is ``LOST``."""
-    deadline = None if timeout is None else time.monotonic() + timeout
-    while True:
-        if b.pidfd is not None:  # readable once it has exited
-            ended = bool(select.select([b.pidfd], [], [], timeout)[0])
-        else:  # an old kernel: look every 10 ms
-            ended = not _running(b.pid)
-        if ended:
-            try:
-                done, status = os.waitpid(b.pid, os.WNOHANG)
-            except ChildProcessError:  # not ours to collect
-                return LOST
-            return os.waitstatus_to_exitcode(status) if done == b.pid else LOST
-        if b.pidfd is not None or (deadline is not None and time.monotonic() >= deadline):
-            return None
-        time.sleep(0.01)
+    if b.pidfd is not None:  # readable once it has exited
+        ended = bool(select.select([b.pidfd], [], [], timeout)[0])
+    else:  # an old kernel, with no pidfds: until_gone looks every 10 ms
+        until_gone(b.pid, 1e9 if timeout is None else timeout, lambda: _running(b.pid))
+        ended = not _running(b.pid)
+    if not ended:
+        return None
+    try:
+        done, status = os.waitpid(b.pid, os.WNOHANG)
+    except ChildProcessError:  # not ours to collect
+        return LOST
+    return os.waitstatus_to_exitcode(status) if done == b.pid else LOST
 
 
 def _running(pid: int) -> bool:
