@@ -202,11 +202,12 @@ def test_one_spawned_ahead_for_another_command_line_or_for_nobody_is_called_off(
         return [pid for pid, cmd in processes().items() if marker in cmd]
 
     early.start(["run", "avoid", "--out", str(tmp_path / "a")])
-    assert running(str(tmp_path / "a"))
+    # (in ps once its exec has set its arguments, a moment after the spawn returned)
+    assert wait_until(lambda: running(str(tmp_path / "a")))
     lower = EarlyLower(["snarpy", "run", "avoid", "--out", str(tmp_path / "b")])
     try:
         assert not running(str(tmp_path / "a"))  # called off: the one asked for is started
-        assert running(str(tmp_path / "b"))
+        assert wait_until(lambda: running(str(tmp_path / "b")))
     finally:
         lower.close()
     early.start(["run", "avoid", "--out", str(tmp_path / "c")])
